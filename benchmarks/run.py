@@ -3,17 +3,21 @@ performance issue, all measured in this one run, one core.
 
     python benchmarks/run.py [--samples 1000000] [--mechanism mechanisms/paper-3dof.yaml]
 
-Rows (samples/s, best of --repeat):
-- grmtool two-step, compiled: motor torques + every mesh force + every joint reaction +
-  energies and power/axial residuals (the full analysis, in process);
+Rows (samples/s, best of --repeat rounds; every round runs each fast row once, in turn,
+so that a slow spell of the machine falls on all of them alike):
+- grmtool two-step, the mechanism's generated kernel, through ``inverse_dynamics``:
+  motor torques + every mesh force + every joint reaction + energies and power/axial
+  residuals (the full analysis, in process, into new output arrays);
 - the same kernel writing into preallocated output arrays (as Pinocchio's tau is);
+- the generic compiled kernel (one kernel for every mechanism), both ways;
 - grmtool two-step, numpy reference implementation;
 - grmtool simultaneous method (all balance equations per sample, batched);
 - Pinocchio rneaInParallel(1, ModelPool(model, 1), q, v, a, tau) on the mechanism's
   spanning tree (torques only), with (nv, N) Fortran-ordered arrays;
 - Pinocchio rnea called once per sample from a Python loop.
-Prints ratios and the peak resident memory. Pinning to one core: run under
-``taskset -c 0`` for the issue's "one core" (the script sets numba to one thread).
+Prints ratios against the issue's targets, and the peak resident memory. Pinning to one
+core: run under ``taskset -c 0`` for the issue's "one core" (the script sets numba and
+BLAS to one thread).
 """
 from __future__ import annotations
 
@@ -29,11 +33,17 @@ sys.path.insert(0, str(ROOT / "tests" / "crosscheck"))
 
 
 def best(fn, repeat: int) -> float:
-    t = float("inf")
+    return best_of({"x": fn}, repeat)["x"]
+
+
+def best_of(fns: dict, repeat: int) -> dict:
+    """Best time of each function over ``repeat`` rounds, each round running all in turn."""
+    t = {k: float("inf") for k in fns}
     for _ in range(repeat):
-        tic = time.perf_counter()
-        fn()
-        t = min(t, time.perf_counter() - tic)
+        for k, fn in fns.items():
+            tic = time.perf_counter()
+            fn()
+            t[k] = min(t[k], time.perf_counter() - tic)
     return t
 
 
@@ -55,22 +65,13 @@ def main() -> None:
     N, n = args.samples, mech.n_primary
     rng = np.random.default_rng(0)
     q, qd, qdd = rng.normal(size=(3, N, n))
-    grmtool.inverse_dynamics(mech, q[:10], qd[:10], qdd[:10])          # compile once
-    rows = []
-    t_fast = best(lambda: grmtool.inverse_dynamics(mech, q, qd, qdd), args.repeat)
-    rows.append(("grmtool two-step, compiled (full loads)", N / t_fast))
     from grmtool.dynamics.fast import two_step_fast
-    buffers = two_step_fast(mech, q, qd, qdd)
-    t_pre = best(lambda: two_step_fast(mech, q, qd, qdd, out=buffers), args.repeat)
-    rows.append(("  same, preallocated outputs (as Pinocchio's tau)", N / t_pre))
-    n_ref = min(N, 200_000)
-    t_np = best(lambda: grmtool.inverse_dynamics(mech, q[:n_ref], qd[:n_ref], qdd[:n_ref],
-                                                 engine="numpy"), 1)
-    rows.append(("grmtool two-step, numpy reference", n_ref / t_np))
-    n_sim = min(N, 50_000)
-    t_sim = best(lambda: grmtool.inverse_dynamics(mech, q[:n_sim], qd[:n_sim], qdd[:n_sim],
-                                                  method="simultaneous"), 1)
-    rows.append(("grmtool simultaneous", n_sim / t_sim))
+    from grmtool.dynamics.generated import two_step_generated
+    ID = grmtool.inverse_dynamics
+    ID(mech, q[:10], qd[:10], qdd[:10], engine="generated")     # compile (or load) once
+    ID(mech, q[:10], qd[:10], qdd[:10], engine="compiled")
+    gen_out = two_step_generated(mech, q, qd, qdd)
+    fast_out = two_step_fast(mech, q, qd, qdd)
 
     # Pinocchio on the spanning tree with the constrained motion (torques only)
     cols = [tree.index(mech.joint_names)]
@@ -82,8 +83,28 @@ def main() -> None:
     Q, V, A = tree_arrays(q), tree_arrays(qd), tree_arrays(qdd)
     TAU = np.zeros((nv, N), order="F")
     pool = pin.ModelPool(tree.model, 1)
-    t_pin = best(lambda: pin.rneaInParallel(1, pool, Q, V, A, TAU), args.repeat)
-    rows.append(("Pinocchio rneaInParallel, 1 thread (torques only)", N / t_pin))
+    fast = {
+        "gen": lambda: ID(mech, q, qd, qdd),                       # auto: generated at this N
+        "gen_pre": lambda: two_step_generated(mech, q, qd, qdd, out=gen_out),
+        "fast": lambda: ID(mech, q, qd, qdd, engine="compiled"),
+        "fast_pre": lambda: two_step_fast(mech, q, qd, qdd, out=fast_out),
+        "pin": lambda: pin.rneaInParallel(1, pool, Q, V, A, TAU),
+    }
+    t = best_of(fast, args.repeat)
+    rows = [("grmtool two-step, generated kernel (full loads)", N / t["gen"]),
+            ("  same, preallocated outputs (as Pinocchio's tau)", N / t["gen_pre"]),
+            ("grmtool two-step, generic compiled kernel", N / t["fast"]),
+            ("  same, preallocated outputs", N / t["fast_pre"])]
+    n_ref = min(N, 200_000)
+    t_np = best(lambda: grmtool.inverse_dynamics(mech, q[:n_ref], qd[:n_ref], qdd[:n_ref],
+                                                 engine="numpy"), 1)
+    rows.append(("grmtool two-step, numpy reference", n_ref / t_np))
+    n_sim = min(N, 50_000)
+    t_sim = best(lambda: grmtool.inverse_dynamics(mech, q[:n_sim], qd[:n_sim], qdd[:n_sim],
+                                                  method="simultaneous"), 1)
+    rows.append(("grmtool simultaneous", n_sim / t_sim))
+
+    rows.append(("Pinocchio rneaInParallel, 1 thread (torques only)", N / t["pin"]))
     n_loop = min(N, 50_000)
     model, data = tree.model, tree.data
     def loop():
@@ -94,11 +115,18 @@ def main() -> None:
 
     print(f"{mech.name}: {mech.n_links - 1} moving links, {mech.gears.count} gear pairs,"
           f" N = {N:,} samples")
-    print(f"| {'what':<52} | {'samples/s':>12} | {'grmtool compiled is':>20} |")
+    print(f"| {'what':<52} | {'samples/s':>12} | {'first row is':>20} |")
     print(f"|{'-' * 54}|{'-' * 14}|{'-' * 22}|")
     for name, rate in rows:
         ratio = rows[0][1] / rate
         print(f"| {name:<52} | {rate:>12,.0f} | {ratio:>19.2f}x |")
+    rate = dict(rows)
+    pin_rate = rate["Pinocchio rneaInParallel, 1 thread (torques only)"]
+    full, pre = rows[0][1], rows[1][1]
+    print(f"target 1: full loads / Pinocchio rneaInParallel = {full / pin_rate:.2f}x"
+          f" (new outputs), {pre / pin_rate:.2f}x (preallocated, as tau); target 2x")
+    print(f"          full loads / simultaneous = {full / rate['grmtool simultaneous']:.0f}x;"
+          f" target 20x")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak resident memory: {rss:,.0f} MB")
 

@@ -2,7 +2,7 @@
 against running the same variants one by one in this process.
 
     python benchmarks/sweep.py [mechanisms/paper-3dof-sweep.yaml] [--n 1000] [--workers N]
-                               [--engine auto|compiled|numpy] [--batch-sizes auto,1]
+                               [--engine auto|generated|compiled|numpy] [--batch-sizes auto,1]
 
 ``--n N`` replaces the file's samples by N random draws (seeded) of its parameters, for
 a sweep long enough to time.
@@ -44,7 +44,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("sweep", nargs="?", default="mechanisms/paper-3dof-sweep.yaml")
     ap.add_argument("--workers", type=int, default=None, help="default: one per CPU")
-    ap.add_argument("--engine", default="auto", choices=["auto", "compiled", "numpy"])
+    ap.add_argument("--engine", default="auto", choices=["auto", "generated", "compiled", "numpy"])
     ap.add_argument("--n", type=int, default=None, help="N random variants instead")
     ap.add_argument("--batch-sizes", default="auto",
                     help="comma-separated variants per task, 'auto' = the default")

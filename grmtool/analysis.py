@@ -15,7 +15,12 @@ from .model.mechanism import Mechanism
 from .results import Named, Results
 
 Method = Literal["two-step", "simultaneous"]
-Engine = Literal["auto", "compiled", "numpy"]
+Engine = Literal["auto", "generated", "compiled", "numpy"]
+
+# "auto" takes the mechanism's generated kernel from this many samples in one call (its
+# first compilation, a few seconds once per machine, pays for itself), or whenever it
+# has been compiled before; below, the generic compiled kernel
+GENERATED_MIN_SAMPLES = 100_000
 
 
 def _as_samples(name: str, x, n: int) -> np.ndarray:
@@ -38,8 +43,10 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     theta, theta_d, theta_dd: (N, n) primary joint variables (rad, rad/s, rad/s²), chain
     order, without the D-H offsets. load_force/load_moment: optional (N, 3) time-varying
     end-effector load (end-effector frame), added to the file's constant load.
-    engine: for the two-step method, "compiled" (numba, one fused pass) or "numpy" (the
-    reference implementation); "auto" takes the compiled one when numba is installed.
+    engine: for the two-step method, "generated" (numba: a kernel generated for this
+    mechanism, see :mod:`grmtool.dynamics.generated`), "compiled" (numba: one generic
+    kernel for every mechanism) or "numpy" (the reference implementation); "auto" takes
+    a compiled one when numba is installed (see :func:`compiled_kernel`).
     """
     n = mech.n_primary
     theta = _as_samples("theta", theta, n)
@@ -53,9 +60,9 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
         if arr is not None and np.shape(arr) != (N, 3):
             raise TrajectoryError(f"{name} must have shape ({N}, 3), got {np.shape(arr)}")
     from .dynamics.fast import HAVE_NUMBA
-    if method == "two-step" and engine != "numpy" and (HAVE_NUMBA or engine == "compiled"):
+    if method == "two-step" and engine != "numpy" and (HAVE_NUMBA or engine != "auto"):
         return _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                                  rates_derived)
+                                  rates_derived, engine)
     timings = {}
     tic = time.perf_counter()
     motion = link_motion(mech, theta, theta_d, theta_dd)
@@ -103,11 +110,38 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
         inconsistent=inconsistent, rates_derived=rates_derived, timings=timings)
 
 
-def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                       rates_derived) -> Results:
+def compiled_kernel(mech: Mechanism, samples: int, has_load_force: bool = False,
+                    has_load_moment: bool = False, engine: Engine = "auto") -> str:
+    """Which compiled kernel runs: "generated" or "generic"."""
+    if engine in ("generated", "compiled"):
+        return "generated" if engine == "generated" else "generic"
+    from .dynamics import generated
+    if samples >= GENERATED_MIN_SAMPLES or generated.available(mech, has_load_force,
+                                                               has_load_moment):
+        return "generated"
+    return "generic"
+
+
+def run_compiled(mech: Mechanism, theta, theta_d, theta_dd, load_force=None, load_moment=None,
+                 engine: Engine = "auto", stop: int = 3) -> dict:
+    """The compiled two-step method's output arrays (see
+    :func:`grmtool.dynamics.fast.two_step_fast`), by the kernel :func:`compiled_kernel`
+    picks; the generic kernel also takes the samples whose angles are beyond the
+    generated kernel's range of sine and cosine."""
     from .dynamics.fast import two_step_fast
+    from .dynamics.generated import two_step_generated
+    args = (mech, theta, theta_d, theta_dd, load_force, load_moment)
+    o = None
+    if compiled_kernel(mech, len(theta), load_force is not None, load_moment is not None,
+                       engine) == "generated":
+        o = two_step_generated(*args, stop=stop)
+    return o if o is not None else two_step_fast(*args, stop=stop)
+
+
+def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
+                       rates_derived, engine: Engine) -> Results:
     tic = time.perf_counter()
-    o = two_step_fast(mech, theta, theta_d, theta_dd, load_force, load_moment)
+    o = run_compiled(mech, theta, theta_d, theta_dd, load_force, load_moment, engine)
     elapsed = time.perf_counter() - tic
     acts, pairs = mech.actuator_names, mech.gears.names
     xi, speed = o["motor_torque"], o["motor_speed"]
@@ -130,7 +164,7 @@ CHUNK_SAMPLES = 100_000
 
 
 def analyze(mech: Mechanism, traj, *, method: Method = "two-step",
-            chunk: int = CHUNK_SAMPLES, progress=None) -> Results:
+            chunk: int = CHUNK_SAMPLES, progress=None, engine: Engine = "auto") -> Results:
     """Inverse dynamics over a :class:`~grmtool.trajectory.Trajectory`, in chunks of
     samples (bounded memory); ``progress(done, total)`` is called after each chunk."""
     from .results import concatenate
@@ -142,21 +176,27 @@ def analyze(mech: Mechanism, traj, *, method: Method = "two-step",
         lm = traj.load_moment[sl] if traj.load_moment is not None else None
         parts.append(inverse_dynamics(mech, traj.theta[sl], traj.theta_d[sl], traj.theta_dd[sl],
                                       t=traj.t[sl], load_force=lf, load_moment=lm, method=method,
-                                      rates_derived=traj.rates_derived))
+                                      rates_derived=traj.rates_derived, engine=engine))
         if progress is not None:
             progress(sl.stop, N)
     return concatenate(parts)
 
 
-def profile_chunk(mech: Mechanism, traj) -> dict[str, float]:
+def profile_chunk(mech: Mechanism, traj, engine: Engine = "auto") -> dict[str, float]:
     """Where the time of the compiled two-step method goes on one chunk (s): the kernel
-    is run three times, stopping after the kinematics, after step 1, and complete."""
-    from .dynamics.fast import two_step_fast
-    args = (mech, traj.theta, traj.theta_d, traj.theta_dd, traj.load_force, traj.load_moment)
+    that analyses it is run three times, stopping after the kinematics, after step 1,
+    and complete."""
+    lf, lm = traj.load_force, traj.load_moment
+    kernel = compiled_kernel(mech, len(traj.theta), lf is not None, lm is not None, engine)
+    fixed = "generated" if kernel == "generated" else "compiled"
+    args = (mech, traj.theta, traj.theta_d, traj.theta_dd, lf, lm)
+    head = (mech, traj.theta[:1], traj.theta_d[:1], traj.theta_dd[:1],
+            None if lf is None else lf[:1], None if lm is None else lm[:1])
     times = []
     for stop in (1, 2, 3):
+        run_compiled(*head, engine=fixed, stop=stop)   # (a stopped generated kernel compiles once)
         tic = time.perf_counter()
-        two_step_fast(*args, stop=stop)
+        run_compiled(*args, engine=fixed, stop=stop)
         times.append(time.perf_counter() - tic)
     return {"kinematics": times[0], "step 1": max(times[1] - times[0], 0.0),
             "step 2": max(times[2] - times[1], 0.0)}

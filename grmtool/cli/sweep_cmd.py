@@ -17,6 +17,7 @@ from .app import _console, _user_errors
 
 class Engine(str, Enum):
     auto = "auto"
+    generated = "generated"
     compiled = "compiled"
     numpy = "numpy"
 
@@ -57,9 +58,11 @@ def sweep(
         "--top", min=1, help="How many of the best variants to print (default 10).")] = None,
     no_plot: Annotated[bool, typer.Option("--no-plot", help="Skip the picture.")] = False,
     engine: Annotated[Engine, typer.Option(
-        "--engine", metavar="ENGINE", help="Engine of the inverse dynamics of the variants: auto (as grmtool analyze),"
-                         " compiled (numba; loaded or compiled once per worker process) or"
-                         " numpy (no compile time; slower per variant).")] = Engine.auto,
+        "--engine", metavar="ENGINE", help="Engine of the inverse dynamics of the variants: auto (= compiled),"
+                         " compiled (numba's generic kernel; loaded or compiled once per worker"
+                         " process), generated (a kernel generated and compiled for each"
+                         " variant, seconds each: for long trajectories only) or numpy (no"
+                         " compile time; slower per variant).")] = Engine.auto,
 ):
     """Run a design sweep: every variant of a mechanism over the same trajectories, on a
     Dask cluster; write one table row per variant, a Pareto picture, and print the best."""

@@ -513,13 +513,26 @@ def _quiet_stderr(fn, *args):
         os.close(null)
 
 
+_PAGE_DOUBLES = max(1, __import__("mmap").PAGESIZE // 8)
+
+
+def prefaulted(shape) -> np.ndarray:
+    """``np.empty(shape)`` with each memory page written once, in order. A kernel that
+    writes many output rows at once first-touches their pages in an interleaved order,
+    which measured ~0.15 s per 1e6 samples slower on this (virtual) machine than this
+    sequential pass (~0.05 s)."""
+    a = np.empty(shape)
+    a.reshape(-1)[::_PAGE_DOUBLES] = 0.0
+    return a
+
+
 def _new_outputs(cols, N, J, m, na) -> dict:
     return {
         "motor_torque": cols(na), "motor_speed": cols(na),
         "tangential": cols(m), "radial": cols(m), "axial": cols(m),
         "joint_force": cols(J, 3), "joint_moment": cols(J, 2),
-        "kinetic_energy": np.empty(N), "potential_energy": np.empty(N),
-        "power_residual": np.empty(N), "axial_residual": np.empty(N),
+        "kinetic_energy": prefaulted(N), "potential_energy": prefaulted(N),
+        "power_residual": prefaulted(N), "axial_residual": prefaulted(N),
     }
 
 
@@ -541,7 +554,7 @@ def two_step_fast(mech, theta, theta_d, theta_dd, load_force=None, load_moment=N
     # returned as (N, ...) views: the kernel writes them with unit stride and the tables
     # are written from them without transposing copies
     def cols(*shape):
-        return np.empty(shape + (N,)).transpose((len(shape),) + tuple(range(len(shape))))
+        return prefaulted(shape + (N,)).transpose((len(shape),) + tuple(range(len(shape))))
     if out is None or out["kinetic_energy"].shape != (N,):
         out = _new_outputs(cols, N, J, m, na)
     dummy = np.zeros((1, 3))

@@ -72,8 +72,8 @@ def evaluate_variant(ctx: Context, variant: Variant) -> dict:
         mech = compile_mechanism(parse_spec(data, ctx.lines, ctx.mech_file), ctx.lines,
                                  ctx.mech_file)
         for _, traj in ctx.trajectories:
-            res = (analyze(mech, traj, method=ctx.method) if ctx.engine == "auto"
-                   else _analyze_with(mech, traj, ctx.method, ctx.engine))
+            res = (analyze(mech, traj, method=ctx.method, engine=_variant_engine())
+                   if ctx.engine == "auto" else _analyze_with(mech, traj, ctx.method, ctx.engine))
             for metric in _metrics(ctx.metrics):
                 accumulate(metrics, metric, metric.compute(res))
         missing = [c for c in ctx.metric_columns if c not in metrics]
@@ -108,6 +108,13 @@ def _located_in_base(exc: GrmError, ctx: Context) -> GrmError:
     if len(path) >= 2:                       # the key itself, or its gear/link/... entry
         return exc
     return type(exc)(exc.message, file=exc.file, key=exc.key)
+
+
+def _variant_engine() -> str:
+    """The "auto" engine of a sweep: the generic compiled kernel. Every variant is a new
+    mechanism, for which a generated kernel would first be compiled (seconds)."""
+    from ..dynamics.fast import HAVE_NUMBA
+    return "compiled" if HAVE_NUMBA else "numpy"
 
 
 def _analyze_with(mech, traj, method: str, engine: str):
@@ -147,8 +154,8 @@ def run_in_process(plan: SweepPlan, variants: list[Variant] | None = None,
 
 
 def with_engine(ctx: Context, engine: str) -> Context:
-    if engine not in ("auto", "compiled", "numpy"):
-        raise ValueError(f"unknown engine {engine!r}; use auto, compiled or numpy")
+    if engine not in ("auto", "generated", "compiled", "numpy"):
+        raise ValueError(f"unknown engine {engine!r}; use auto, generated, compiled or numpy")
     return ctx if engine == ctx.engine else replace(ctx, engine=engine)
 
 

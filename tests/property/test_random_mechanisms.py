@@ -212,6 +212,33 @@ def test_two_step_equals_simultaneous(case, data, workdir):
     assert not diff, diff
 
 
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+@budget(6)                                  # each example compiles its own kernel (seconds)
+@given(case=mechanisms(), data=st.data())
+def test_generated_kernel_equals_numpy(case, data, workdir):
+    """The kernel generated for the mechanism (grmtool.dynamics.generated) against the
+    numpy reference, every output, as the generic kernel above."""
+    from grmtool.dynamics.generated import TRIG_LIMIT
+    _record("generated_vs_numpy", case)
+    mech = load(case, workdir)
+    theta, theta_d, theta_dd = data.draw(motions(mech.n_primary), label="motion")
+    lf, lm = _extra_load(data, len(theta))
+    assert np.abs(theta).max() < TRIG_LIMIT / 2      # (beyond, the generic kernel runs)
+
+    def run(engine):
+        return grmtool.inverse_dynamics(mech, theta, theta_d, theta_dd, load_force=lf,
+                                        load_moment=lm, engine=engine)
+
+    ref, gen = run("numpy"), run("generated")
+    diff = differences(outputs(gen), outputs(ref), REL, "generated vs numpy two-step", case)
+    assert not diff, diff
+    for key in ("kinetic_energy", "potential_energy", "power_residual"):
+        x, y = getattr(gen, key)[:, None], getattr(ref, key)[:, None]
+        r, _ = mismatch(x, y, REL, floor=max(FLOOR, 1e-12 * np.abs(ref.motor_power.array).max(initial=0)))
+        margin("generated vs numpy two-step", r)
+        assert r <= 1.0, f"generated vs numpy two-step: {key} differs"
+
+
 # ------------------------------------------------------------------------ 2. power balance
 @budget(40)
 @given(case=mechanisms(), data=st.data())

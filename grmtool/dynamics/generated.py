@@ -1,0 +1,552 @@
+"""The two-step method as one kernel generated for one mechanism (numba).
+
+:mod:`.fast` runs any mechanism through one generic compiled kernel that walks the
+links with index tables and keeps every link's state in work arrays; its time goes to
+moving that state through the cache. This module writes, once per mechanism, the
+straight-line Python source of the same computation for that mechanism alone: the
+loops over links, joints, meshes and step-1 blocks are unrolled at generation time,
+every constant of the model (rotations, centres of mass, inertias, the step-1 inverse,
+gravity) is written into the source as a literal, and one loop over the samples holds
+all of a sample's state in local variables (registers), which LLVM vectorises across
+samples. Cosine and sine of the joint angles are computed in that loop too (fdlibm's
+polynomials, see :func:`_sincos_source`).
+
+Same equations, same order of operations as :mod:`.fast` (and so as the numpy
+reference): a product with a constant zero and a sum with a constant zero are left out,
+a product with a constant one is the factor itself. Those are exact in IEEE arithmetic,
+so the generated kernel gives the generic kernel's numbers up to the last bit (the
+tests compare both with the reference), except cosine and sine: fdlibm's kernels
+against the C library's, each within an ulp.
+
+The source is hashed; it and numba's machine code are cached on disk (see
+:func:`cache_dir`), so a mechanism is compiled once per machine, not once per run.
+"""
+from __future__ import annotations
+
+import hashlib
+import importlib.util
+import os
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from .fast import HAVE_NUMBA, get_fast_model, prefaulted
+
+# beyond this |angle| (rad) the two-constant Cody-Waite reduction of the kernel's sine
+# and cosine would lose digits; the caller then takes the generic kernel (numpy's trig)
+TRIG_LIMIT = 1.0e5
+
+Sym = float | str        # a constant of the mechanism, or an expression of the sample
+
+
+def _fmt(c: float) -> str:
+    r = repr(float(c))
+    return f"({r})" if r.startswith("-") else r
+
+
+class _Writer:
+    """Expressions with constants folded exactly, and the lines that name them."""
+
+    def __init__(self):
+        self.lines: list[str] = []
+        self.count = 0
+
+    def let(self, e: Sym, hint: str = "v") -> Sym:
+        """A name for expression ``e`` (constants and names are returned as they are)."""
+        if isinstance(e, float) or e.isidentifier():
+            return e
+        self.count += 1
+        name = f"{hint}_{self.count}"
+        self.lines.append(f"{name} = {e}")
+        return name
+
+    def lets(self, es, hint: str = "v") -> list[Sym]:
+        return [self.let(e, hint) for e in es]
+
+    @staticmethod
+    def s(a: Sym) -> str:
+        return _fmt(a) if isinstance(a, float) else a
+
+
+W = _Writer  # (for the type of the helpers below)
+
+
+def mul(a: Sym, b: Sym) -> Sym:
+    if isinstance(a, float) and isinstance(b, float):
+        return a * b
+    if isinstance(a, float):
+        a, b = b, a
+    if isinstance(b, float):
+        if b == 0.0:
+            return 0.0
+        if b == 1.0:
+            return a
+        if b == -1.0:
+            return neg(a)
+        return f"({a} * {_fmt(b)})"
+    return f"({a} * {b})"
+
+
+def neg(a: Sym) -> Sym:
+    return -a if isinstance(a, float) else f"(-{a})"
+
+
+def add(a: Sym, b: Sym) -> Sym:
+    if isinstance(a, float) and isinstance(b, float):
+        return a + b
+    if isinstance(b, float) and b == 0.0:
+        return a
+    if isinstance(a, float) and a == 0.0:
+        return b
+    return f"({_Writer.s(a)} + {_Writer.s(b)})"
+
+
+def sub(a: Sym, b: Sym) -> Sym:
+    if isinstance(a, float) and isinstance(b, float):
+        return a - b
+    if isinstance(b, float) and b == 0.0:
+        return a
+    if isinstance(a, float) and a == 0.0:
+        return neg(b)
+    return f"({_Writer.s(a)} - {_Writer.s(b)})"
+
+
+def total(*terms: Sym) -> Sym:
+    """``((t0 + t1) + t2) + ...``, left to right, as the generic kernel adds."""
+    acc: Sym = 0.0
+    first = True
+    for t in terms:
+        acc = t if first else add(acc, t)
+        first = False
+    return acc
+
+
+def dot(a, b) -> Sym:
+    return total(*(mul(x, y) for x, y in zip(a, b)))
+
+
+def cross(a, b) -> list[Sym]:
+    return [sub(mul(a[1], b[2]), mul(a[2], b[1])),
+            sub(mul(a[2], b[0]), mul(a[0], b[2])),
+            sub(mul(a[0], b[1]), mul(a[1], b[0]))]
+
+
+def vadd(a, b):
+    return [add(x, y) for x, y in zip(a, b)]
+
+
+def vsub(a, b):
+    return [sub(x, y) for x, y in zip(a, b)]
+
+
+def matvec(R, v):
+    """R (row-major 9) times v."""
+    return [dot(R[3 * r:3 * r + 3], v) for r in range(3)]
+
+
+def matTvec(R, v):
+    return [dot((R[c], R[3 + c], R[6 + c]), v) for c in range(3)]
+
+
+def col(R, c):
+    return [R[c], R[3 + c], R[6 + c]]
+
+
+def consts(a) -> list[float]:
+    return [float(x) for x in np.asarray(a, dtype=float).ravel()]
+
+
+# fdlibm (__ieee754_rem_pio2, __kernel_sin, __kernel_cos), without the tail term
+_SINCOS = """\
+    fn_{k} = np.floor(x_{k} * 0.6366197723675814 + 0.5)
+    y_{k} = ((x_{k} - fn_{k} * 1.5707963267341256) - fn_{k} * 6.077100506303966e-11) - fn_{k} * 2.0222662487959506e-21
+    z_{k} = y_{k} * y_{k}
+    sy_{k} = y_{k} + (z_{k} * y_{k}) * (-0.16666666666666632 + z_{k} * (0.00833333333332249 + z_{k} * (-0.0001984126982985795 + z_{k} * (2.7557313707070068e-06 + z_{k} * (-2.5050760253406863e-08 + z_{k} * 1.58969099521155e-10)))))
+    hz_{k} = 0.5 * z_{k}
+    w_{k} = 1.0 - hz_{k}
+    cy_{k} = w_{k} + (((1.0 - w_{k}) - hz_{k}) + z_{k} * (z_{k} * (0.0416666666666666 + z_{k} * (-0.001388888888887411 + z_{k} * (2.480158728947673e-05 + z_{k} * (-2.7557314351390663e-07 + z_{k} * (2.087572321298175e-09 + z_{k} * (-1.1359647557788195e-11))))))))
+    q_{k} = numba.int64(fn_{k}) & 3
+    sa_{k} = cy_{k} if (q_{k} & 1) == 1 else sy_{k}
+    ca_{k} = sy_{k} if (q_{k} & 1) == 1 else cy_{k}
+    st_{k} = -sa_{k} if q_{k} >= 2 else sa_{k}
+    ct_{k} = -ca_{k} if (q_{k} == 1 or q_{k} == 2) else ca_{k}
+    over += 1 if abs(x_{k}) >= {limit} else 0
+"""
+
+
+def sincos_source() -> str:
+    """A module with ``kernel(x, c, s) -> count``: the generated kernels' cosine and
+    sine of the angles ``x``, alone (for the tests)."""
+    body = ["x_0 = x[s]"] + [ln[4:] for ln in _SINCOS.format(k=0, limit=repr(TRIG_LIMIT)).splitlines()]
+    body += ["c[s] = ct_0", "t[s] = st_0"]
+    w = _Writer()
+    w.lines = body
+    return _module(w, [], args="x, c, t", size="x.shape[0]")
+
+
+def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
+    """The Python source of ``kernel(th, thd, thdd, lf, lm, O) -> count`` for
+    ``mech``: th, thd, thdd (N, n) primary joint variables; lf, lm (N, 3) end-effector
+    loads (read only when ``has_lf`` / ``has_lm``); O (K, N) the outputs, row by row as
+    :func:`output_rows` lays them out; count: the samples whose angle is beyond
+    :data:`TRIG_LIMIT`. ``stop`` (profiling only): 1 ends after the kinematics and the
+    inertia wrenches, 2 after step 1 (writing what they computed, so that nothing is
+    optimised away)."""
+    rows = output_rows(mech)
+    fm = get_fast_model(mech)
+    w = _Writer()
+    n, L = fm.n, fm.parent.shape[0]
+    J, m, na = L - 1, fm.gear_c.shape[0], fm.act_joint.shape[0]
+    g = consts(fm.gravity)
+    # ---- inputs: angles (cos, sin computed here), rates and accelerations of all joints
+    ct, st, rate, acc = {}, {}, {}, {}
+    for j in range(n):
+        w.lines.append(f"x_{j} = th[s, {j}] + {_fmt(fm.theta_offset[j + 1])}"
+                       if fm.theta_offset[j + 1] != 0.0 else f"x_{j} = th[s, {j}]")
+        w.lines += [ln[4:] for ln in _SINCOS.format(k=j, limit=repr(TRIG_LIMIT)).splitlines()]
+        ct[j], st[j] = f"ct_{j}", f"st_{j}"
+        rate[j] = w.let(f"thd[s, {j}]", "rt")
+        acc[j] = w.let(f"thdd[s, {j}]", "ac")
+    for j in range(n, J):
+        G = consts(fm.G[j])
+        rate[j] = w.let(total(0.0, *(mul(G[k], rate[k]) for k in range(n))), "rt")
+        acc[j] = w.let(total(0.0, *(mul(G[k], acc[k]) for k in range(n))), "ac")
+    # ---- forward pass over links (as fast._forward_link)
+    R = {0: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]}
+    O = {0: [0.0] * 3}
+    om = {0: [0.0] * 3}
+    omd = {0: [0.0] * 3}
+    vo = {0: [0.0] * 3}
+    ao = {0: [-g[0], -g[1], -g[2]]}
+    F: dict[int, list[Sym]] = {0: [0.0] * 3}
+    M: dict[int, list[Sym]] = {0: [0.0] * 3}
+    E0: Sym = 0.0
+    E1: Sym = 0.0
+    E2: Sym = 0.0
+    for i in range(1, L):
+        p, j, prim = int(fm.parent[i]), i - 1, i <= n
+        P = R[p]
+        if prim:
+            Mc = consts(fm.rx[i])
+            e0 = consts(fm.p_child[i])
+            c_, s_ = ct[j], st[j]
+            Mr = [sub(mul(c_, Mc[k]), mul(s_, Mc[3 + k])) for k in range(3)]
+            Mr += [add(mul(s_, Mc[k]), mul(c_, Mc[3 + k])) for k in range(3)]
+            Mr = w.lets(Mr, f"m{i}") + Mc[6:9]
+        else:
+            Mr = consts(fm.fixed_rot[i])
+            e0 = consts(fm.fixed_origin[i])
+        A = w.lets([dot(P[3 * r:3 * r + 3], col(Mr, c)) for r in range(3) for c in range(3)],
+                   f"R{i}")
+        R[i] = A
+        wp, wdp = om[p], omd[p]
+        rt, ac_ = rate[j], acc[j]
+        if prim:
+            z = col(P, 2)
+            e = w.lets(matvec(A, e0), f"e{i}")
+        else:
+            z = col(A, 2)
+            e = w.lets(matvec(P, e0), f"e{i}")
+        rz = w.lets([mul(rt, zc) for zc in z], f"rz{i}")
+        wv = w.lets(vadd(wp, rz), f"w{i}")
+        wc = cross(wp, rz)
+        wd = w.lets([add(add(wdp[k], mul(ac_, z[k])), wc[k]) for k in range(3)], f"wd{i}")
+        om[i], omd[i] = wv, wd
+        fw, fd = (wv, wd) if prim else (wp, wdp)
+        oi = w.lets(vadd(O[p], e), f"o{i}")
+        O[i] = oi
+        t = w.lets(cross(fw, e), f"t{i}")
+        vi = w.lets(vadd(vo[p], t), f"v{i}")
+        c1, c2 = cross(fd, e), cross(fw, t)
+        ai = w.lets([add(add(ao[p][k], c1[k]), c2[k]) for k in range(3)], f"a{i}")
+        vo[i], ao[i] = vi, ai
+        d = w.lets(matvec(A, consts(fm.com[i])), f"d{i}")
+        pc = w.lets(vadd(oi, d), f"pc{i}")
+        u = w.lets(cross(wv, d), f"u{i}")
+        vc = w.lets(vadd(vi, u), f"vc{i}")
+        c1, c2 = cross(wd, d), cross(wv, u)
+        accel = w.lets([add(add(ai[k], c1[k]), c2[k]) for k in range(3)], f"ac{i}")
+        wl = w.lets(matTvec(A, wv), f"wl{i}")
+        dl = w.lets(matTvec(A, wd), f"dl{i}")
+        I = consts(fm.inertia[i])
+        Iw = w.lets(matvec(I, wl), f"Iw{i}")
+        gyro = cross(wl, Iw)
+        nl = w.lets([add(dot(I[3 * r:3 * r + 3], dl), gyro[r]) for r in range(3)], f"nl{i}")
+        Nw = w.lets(matvec(A, nl), f"N{i}")
+        mi = float(fm.mass[i])
+        Fi = w.lets([mul(mi, a) for a in accel], f"F{i}")
+        pxF = cross(pc, Fi)
+        F[i] = Fi
+        M[i] = w.lets(vadd(Nw, pxF), f"M{i}")
+        ke = mul(0.5, total(mul(mi, total(*(mul(v, v) for v in vc))),
+                            mul(wl[0], Iw[0]), mul(wl[1], Iw[1]), mul(wl[2], Iw[2])))
+        E0 = w.let(add(E0, ke), "E0")
+        E1 = w.let(sub(E1, mul(mi, dot(g, pc))), "E1")
+        E2 = w.let(add(E2, total(mul(vc[0], Fi[0]), mul(vc[1], Fi[1]), mul(vc[2], Fi[2]),
+                                 mul(wv[0], Nw[0]), mul(wv[1], Nw[1]), mul(wv[2], Nw[2]))), "E2")
+    # ---- end-effector load
+    ee = n
+    A = R[ee]
+    fl = consts(fm.load_force)
+    ml = consts(fm.load_moment)
+    fl = [add(fl[k], f"lf[s, {k}]") if has_lf else fl[k] for k in range(3)]
+    ml = [add(ml[k], f"lm[s, {k}]") if has_lm else ml[k] for k in range(3)]
+    fl, ml = w.lets(fl, "fl"), w.lets(ml, "ml")
+    f_ = w.lets(matvec(A, fl), "lfe")
+    m_ = w.lets(matvec(A, ml), "lme")
+    rl = w.lets(matvec(A, consts(fm.load_point)), "rl")
+    pl = w.lets(vadd(O[ee], rl), "pl")
+    F[ee] = w.lets(vsub(F[ee], f_), f"F{ee}")
+    plf = cross(pl, f_)
+    M[ee] = w.lets([sub(M[ee][k], add(plf[k], m_[k])) for k in range(3)], f"M{ee}")
+    vp = w.lets(vadd(vo[ee], cross(om[ee], rl)), "vp")
+    E3 = w.let(total(mul(f_[0], vp[0]), mul(f_[1], vp[1]), mul(f_[2], vp[2]),
+                     mul(m_[0], om[ee][0]), mul(m_[1], om[ee][1]), mul(m_[2], om[ee][2])), "E3")
+    if stop == 1:
+        keep = total(E2, E3, *(c for i in range(1, L) for c in list(F[i]) + list(M[i])))
+        return _module(w, [(rows["kinetic_energy"], E0), (rows["potential_energy"], E1),
+                           (rows["power_residual"], keep)])
+    # ---- step 1: subtree sums, right-hand sides, block solve
+    T = {i: list(F[i]) + list(M[i]) for i in range(L)}
+    for i in range(L - 1, 0, -1):
+        p = int(fm.parent[i])
+        if p != 0:
+            T[p] = w.lets([add(a, b) for a, b in zip(T[p], T[i])], f"T{p}")
+    rhs = []
+    for j in range(J):
+        i = j + 1
+        a = int(fm.parent[i]) if i <= n else i
+        z, q = col(R[a], 2), O[a]
+        f = T[i][:3]
+        qf = cross(q, f)
+        mm = [sub(T[i][3 + k], qf[k]) for k in range(3)]
+        rhs.append(w.let(dot(z, mm), f"rhs{j}"))
+    x: dict[int, Sym] = {}
+    ptr, eq, unk = fm.blk_ptr, fm.blk_eq, fm.blk_unk
+    for b in range(ptr.shape[0] - 1):
+        e0_, nb = int(ptr[b]), int(ptr[b + 1] - ptr[b])
+        k0, nk = int(fm.kn_ptr[b]), int(fm.kn_ptr[b + 1] - fm.kn_ptr[b])
+        c0, i0 = int(fm.kn_coef_ptr[b]), int(fm.blk_inv_ptr[b])
+        acc_x: dict[int, Sym] = {int(unk[e0_ + r]): 0.0 for r in range(nb)}
+        for c in range(nb):
+            v: Sym = rhs[int(eq[e0_ + c])]
+            for q_ in range(nk):
+                v = sub(v, mul(float(fm.kn_coef[c0 + c * nk + q_]), x[int(fm.kn_unk[k0 + q_])]))
+            v = w.let(v, "bv")
+            for r in range(nb):
+                u_ = int(unk[e0_ + r])
+                acc_x[u_] = add(acc_x[u_], mul(float(fm.blk_inv[i0 + r * nb + c]), v))
+        for u_, e in acc_x.items():
+            x[u_] = w.let(e, f"x{u_}")
+    if stop == 2:
+        keep = total(E2, E3, *(c for i in range(1, L) for c in list(F[i]) + list(M[i])))
+        return _module(w, [(rows["kinetic_energy"], E0), (rows["potential_energy"], E1),
+                           (rows["power_residual"], keep)]
+                       + [(rows["tangential"] + u_, x[u_]) for u_ in range(m)]
+                       + [(rows["motor_torque"] + a_, x[m + a_]) for a_ in range(na)])
+    # ---- step 2: mesh forces on both gears, subtree sums, reactions
+    out: list[tuple[int, Sym]] = []
+    for u_ in range(m):
+        c_, gj, gk = int(fm.gear_c[u_]), int(fm.gear_j[u_]), int(fm.gear_k[u_])
+        t_ = x[u_]
+        at = w.let(f"abs({t_})" if isinstance(t_, str) else abs(t_), "at")
+        lx, lz = w.let(mul(float(fm.radial_coef[u_]), at), "lx"), w.let(mul(float(fm.axial_coef[u_]), at), "lz")
+        h = w.lets(matvec(consts(fm.mesh_rot[u_]), [lx, t_, lz]), "h")
+        C = R[c_]
+        gf = w.lets(matvec(C, h), "gf")
+        kc = consts(fm.contact[u_])
+        q = w.lets([total(O[c_][r], mul(C[3 * r], kc[0]), mul(C[3 * r + 1], kc[1]),
+                          mul(C[3 * r + 2], kc[2])) for r in range(3)], "q")
+        mom = w.lets(cross(q, gf), "mm")
+        if gj != 0:
+            F[gj] = w.lets(vsub(F[gj], gf), f"F{gj}")
+            M[gj] = w.lets(vsub(M[gj], mom), f"M{gj}")
+        if gk != 0:
+            F[gk] = w.lets(vadd(F[gk], gf), f"F{gk}")
+            M[gk] = w.lets(vadd(M[gk], mom), f"M{gk}")
+        out += [(rows["tangential"] + u_, t_), (rows["radial"] + u_, lx), (rows["axial"] + u_, lz)]
+    for i in range(L - 1, 0, -1):
+        p = int(fm.parent[i])
+        if p != 0:
+            F[p] = w.lets(vadd(F[p], F[i]), f"F{p}")
+            M[p] = w.lets(vadd(M[p], M[i]), f"M{p}")
+    pw: Sym = 0.0
+    for a_ in range(na):
+        xi, sp = x[m + a_], rate[int(fm.act_joint[a_])]
+        out += [(rows["motor_torque"] + a_, xi), (rows["motor_speed"] + a_, sp)]
+        pw = add(pw, mul(xi, sp))
+    out += [(rows["kinetic_energy"], E0), (rows["potential_energy"], E1),
+            (rows["power_residual"], sub(add(pw, E3), E2))]
+    axres: Sym = 0.0
+    for j in range(J):
+        i = j + 1
+        off, aj = float(fm.bearing_offset[j]), int(fm.joint_act[j])
+        a = int(fm.parent[i]) if i <= n else i
+        z = col(R[a], 2)
+        xv = col(R[i], 0)
+        y = w.lets(cross(z, xv), "y") if i <= n else col(R[i], 1)
+        bp = w.lets([add(O[a][k], mul(off, z[k])) for k in range(3)], "bp")
+        f = F[i]
+        bf = cross(bp, f)
+        mm = w.lets([sub(M[i][k], bf[k]) for k in range(3)], "jm")
+        r0 = rows["joint_force"] + 3 * j
+        out += [(r0, dot(xv, f)), (r0 + 1, dot(y, f)), (r0 + 2, dot(z, f))]
+        r1 = rows["joint_moment"] + 2 * j
+        out += [(r1, dot(xv, mm)), (r1 + 1, dot(y, mm))]
+        nz = dot(z, mm)
+        if aj >= 0:
+            nz = sub(nz, x[m + aj])
+        nz = w.let(nz, "nz")
+        axres = w.let(f"max({_Writer.s(axres)}, abs({_Writer.s(nz)}))", "axr")
+    out.append((rows["axial_residual"], axres))
+    return _module(w, out)
+
+
+def _module(w: _Writer, out: list[tuple[int, Sym]], args: str = "th, thd, thdd, lf, lm, O",
+            size: str = "O.shape[1]") -> str:
+    """The generated module: the sample loop of ``w``'s lines, then the stores ``out``
+    (output row, expression)."""
+    for r, e in out:
+        w.lines.append(f"O[{r}, s] = {_Writer.s(e)}")
+    body = "\n".join("        " + ln for ln in w.lines)
+    return f'''"""Generated by grmtool.dynamics.generated for one mechanism: do not edit."""
+import numba
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, fastmath=False, boundscheck=False, error_model="numpy")
+def kernel({args}):
+    N = {size}
+    over = 0
+    for s in range(N):
+{body}
+    return over
+'''
+
+
+def output_rows(mech) -> dict[str, int]:
+    """First row of each output in the kernel's (K, N) output array."""
+    J, m, na = mech.n_joints, mech.gears.count, mech.n_actuators
+    sizes = [("motor_torque", na), ("motor_speed", na), ("tangential", m), ("radial", m),
+             ("axial", m), ("joint_force", 3 * J), ("joint_moment", 2 * J),
+             ("kinetic_energy", 1), ("potential_energy", 1), ("power_residual", 1),
+             ("axial_residual", 1)]
+    rows, r = {}, 0
+    for name, k in sizes:
+        rows[name] = r
+        r += k
+    rows["_count"] = r
+    return rows
+
+
+def cache_dir() -> Path:
+    """Where generated kernels (source and machine code) are kept: ``$GRMTOOL_CACHE_DIR``,
+    else ``$XDG_CACHE_HOME/grmtool/kernels``, else ``~/.cache/grmtool/kernels``."""
+    env = os.environ.get("GRMTOOL_CACHE_DIR")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "grmtool" / "kernels"
+
+
+_LOADED: dict[str, object] = {}
+
+
+def _kernel_path(source: str) -> tuple[str, Path]:
+    key = hashlib.sha256(source.encode()).hexdigest()[:20]
+    return key, cache_dir() / f"k_{key}.py"
+
+
+def _load(source: str):
+    """Import the kernel of ``source`` from the cache folder (writing it there first);
+    numba compiles it on the first call, or loads its cached machine code."""
+    key, path = _kernel_path(source)
+    fn = _LOADED.get(key)
+    if fn is not None:
+        return fn
+    folder = path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError:                     # no writable cache: a per-user temporary one
+        folder = Path(tempfile.gettempdir()) / f"grmtool-kernels-{os.getuid()}"
+        folder.mkdir(parents=True, exist_ok=True)
+        path = folder / path.name
+    if not path.exists() or path.read_text() != source:
+        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+        with os.fdopen(fd, "w") as fh:
+            fh.write(source)
+        os.replace(tmp, path)           # atomic: parallel workers may write the same file
+    spec = importlib.util.spec_from_file_location(f"grmtool_kernel_{key}", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module     # numba's cached code looks its module up by name
+    spec.loader.exec_module(module)
+    _LOADED[key] = fn = module.kernel
+    return fn
+
+
+_SOURCES: dict[tuple, tuple[object, str]] = {}
+
+
+def _source(mech, has_lf: bool, has_lm: bool, stop: int) -> str:
+    k = (id(mech), has_lf, has_lm, stop)
+    hit = _SOURCES.get(k)
+    if hit is None or hit[0] is not mech:
+        hit = (mech, kernel_source(mech, has_lf, has_lm, stop))
+        _SOURCES[k] = hit
+    return hit[1]
+
+
+def available(mech, has_lf: bool = False, has_lm: bool = False) -> bool:
+    """Whether the kernel of ``mech`` is loaded in this process or was generated (and so
+    compiled) before, on this machine: then it costs no compilation to use."""
+    if not HAVE_NUMBA:
+        return False
+    source = _source(mech, has_lf, has_lm, 3)
+    key, path = _kernel_path(source)
+    return key in _LOADED or path.exists()
+
+
+def new_outputs(mech, N: int) -> dict:
+    """The kernel's (K, N) output array (key ``"_O"``) and the (N, ...) views of it that
+    :func:`two_step_generated` returns, laid out as :func:`output_rows` says."""
+    rows = output_rows(mech)
+    J, m, na = mech.n_joints, mech.gears.count, mech.n_actuators
+    O = prefaulted((rows["_count"], N))
+
+    def part(name, k):
+        return O[rows[name]:rows[name] + k]
+    out = {name: part(name, k).T for name, k in (("motor_torque", na), ("motor_speed", na),
+                                                  ("tangential", m), ("radial", m), ("axial", m))}
+    out["joint_force"] = part("joint_force", 3 * J).reshape(J, 3, N).transpose(2, 0, 1)
+    out["joint_moment"] = part("joint_moment", 2 * J).reshape(J, 2, N).transpose(2, 0, 1)
+    for name in ("kinetic_energy", "potential_energy", "power_residual", "axial_residual"):
+        out[name] = O[rows[name]]
+    out["_O"] = O
+    return out
+
+
+def two_step_generated(mech, theta, theta_d, theta_dd, load_force=None, load_moment=None,
+                       stop: int = 3, out: dict | None = None) -> dict | None:
+    """As :func:`grmtool.dynamics.fast.two_step_fast` (same outputs, same ``stop`` and
+    ``out``), by the mechanism's own generated kernel. Returns None, having computed
+    nothing to keep, when an angle is beyond :data:`TRIG_LIMIT`: the caller then takes
+    the generic kernel."""
+    if not HAVE_NUMBA:
+        raise RuntimeError("the generated kernel needs numba")
+    from .fast import _quiet_stderr
+    th = np.ascontiguousarray(theta, dtype=np.float64)
+    N = th.shape[0]
+    has_lf, has_lm = load_force is not None, load_moment is not None
+    kernel = _load(_source(mech, has_lf, has_lm, stop))
+    if out is None or out.get("_O") is None or out["_O"].shape[1] != N:
+        out = new_outputs(mech, N)
+    dummy = np.zeros((1, 3))
+    lf = np.ascontiguousarray(load_force, dtype=np.float64) if has_lf else dummy
+    lm = np.ascontiguousarray(load_moment, dtype=np.float64) if has_lm else dummy
+    # (the first call compiles: LLVM's notes on loops go to /dev/null)
+    over = _quiet_stderr(kernel, th, np.ascontiguousarray(theta_d, dtype=np.float64),
+                         np.ascontiguousarray(theta_dd, dtype=np.float64), lf, lm, out["_O"])
+    return None if over else out
