@@ -47,6 +47,25 @@ def best_of(fns: dict, repeat: int) -> dict:
     return t
 
 
+def generated_outputs(mech, N):
+    from grmtool.dynamics.generated import new_outputs
+    return new_outputs(mech, N)
+
+
+def new_memory(mb: float, idle: float) -> float:
+    """Seconds to allocate and first write ``mb`` MB (one write per page), after ``idle``
+    seconds of sleep since the same amount was freed."""
+    import numpy as np
+    a = np.empty(int(mb * 1e6 / 8))
+    a[::512] = 0.0
+    del a
+    time.sleep(idle)
+    tic = time.perf_counter()
+    a = np.empty(int(mb * 1e6 / 8))
+    a[::512] = 0.0
+    return time.perf_counter() - tic
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--mechanism", default=str(ROOT / "mechanisms" / "paper-3dof.yaml"))
@@ -83,14 +102,16 @@ def main() -> None:
     Q, V, A = tree_arrays(q), tree_arrays(qd), tree_arrays(qdd)
     TAU = np.zeros((nv, N), order="F")
     pool = pin.ModelPool(tree.model, 1)
-    fast = {
-        "gen": lambda: ID(mech, q, qd, qdd),                       # auto: generated at this N
+    # kernels into preallocated outputs, and Pinocchio: interleaved rounds
+    t = best_of({
         "gen_pre": lambda: two_step_generated(mech, q, qd, qdd, out=gen_out),
-        "fast": lambda: ID(mech, q, qd, qdd, engine="compiled"),
         "fast_pre": lambda: two_step_fast(mech, q, qd, qdd, out=fast_out),
         "pin": lambda: pin.rneaInParallel(1, pool, Q, V, A, TAU),
-    }
-    t = best_of(fast, args.repeat)
+    }, args.repeat)
+    # the full API call, new output arrays each call: back to back (see new_memory below)
+    del gen_out, fast_out
+    t["gen"] = best(lambda: ID(mech, q, qd, qdd), args.repeat)             # auto: generated
+    t["fast"] = best(lambda: ID(mech, q, qd, qdd, engine="compiled"), args.repeat)
     rows = [("grmtool two-step, generated kernel (full loads)", N / t["gen"]),
             ("  same, preallocated outputs (as Pinocchio's tau)", N / t["gen_pre"]),
             ("grmtool two-step, generic compiled kernel", N / t["fast"]),
@@ -127,6 +148,10 @@ def main() -> None:
           f" (new outputs), {pre / pin_rate:.2f}x (preallocated, as tau); target 2x")
     print(f"          full loads / simultaneous = {full / rate['grmtool simultaneous']:.0f}x;"
           f" target 20x")
+    mb = sum(np.asarray(v).nbytes for k, v in generated_outputs(mech, N).items() if k == "_O") / 1e6
+    print(f"new output arrays ({mb:,.0f} MB) first written: {new_memory(mb, 0.0):.3f} s back to"
+          f" back, {new_memory(mb, 3.0):.3f} s after 3 s idle (a virtual machine may hand freed"
+          f" memory back to its host, which then faults it in anew)")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak resident memory: {rss:,.0f} MB")
 

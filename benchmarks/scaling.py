@@ -9,7 +9,9 @@ secondary links), the mechanism is written to a YAML file, loaded with
 ``grmtool.load_mechanism`` and timed on random motion (theta ~ U(-pi, pi), rates ~ N(0, 2),
 accelerations ~ N(0, 5)):
 
-- two-step, default engine (the compiled numba kernel), N = 20000 samples;
+- two-step, ``engine="generated"`` (the kernel generated for that mechanism; its
+  compilation, seconds per mechanism, is printed and not timed), N = 20000 samples;
+- two-step, ``engine="compiled"`` (the generic numba kernel), same samples;
 - two-step, ``engine="numpy"`` (the array reference implementation), same samples;
 - ``method="simultaneous"``, N = 2000 samples, fed to ``inverse_dynamics`` in batches of
   at most ``--sim-batch-bytes`` of system matrices (its dense (6J)^2 matrix per sample is
@@ -113,17 +115,22 @@ class Case:
         self.simm = random_motion(rng, args.sim_samples, n)
         J = mech.n_joints
         self.batch = max(1, min(args.sim_samples, int(args.sim_batch_bytes // (8 * (6 * J) ** 2))))
-        self.best = {k: [np.inf, np.inf] for k in ("two_step", "numpy", "sim")}
+        self.best = {k: [np.inf, np.inf] for k in ("generated", "two_step", "numpy", "sim")}
         # warm-up (compilation, flattening) and a check of what is being timed
         ID = grmtool.inverse_dynamics
         q, qd, qdd = (x[:200] for x in self.simm)
-        a = ID(mech, q, qd, qdd)
+        tic = time.perf_counter()
+        g = ID(mech, q, qd, qdd, engine="generated")
+        self.compile_s = time.perf_counter() - tic
+        a = ID(mech, q, qd, qdd, engine="compiled")
         b = ID(mech, q, qd, qdd, method="simultaneous")
         ID(mech, q, qd, qdd, engine="numpy")
         self.power_residual_rel = float(np.abs(a.power_residual).max()
                                         / np.abs(a.motor_power.array).max())
         self.torque_diff_rel = float(np.abs(a.motor_torque.array - b.motor_torque.array).max()
                                      / np.abs(b.motor_torque.array).max())
+        self.generated_diff_rel = float(np.abs(g.motor_torque.array - a.motor_torque.array).max()
+                                        / np.abs(a.motor_torque.array).max())
 
     def _record(self, key: str, fn) -> None:
         w, c = timed(fn)
@@ -134,7 +141,8 @@ class Case:
         mech, ID, args = self.mech, grmtool.inverse_dynamics, self.args
         q, qd, qdd = self.two
         for _ in range(args.repeat):
-            self._record("two_step", lambda: ID(mech, q, qd, qdd))
+            self._record("generated", lambda: ID(mech, q, qd, qdd, engine="generated"))
+            self._record("two_step", lambda: ID(mech, q, qd, qdd, engine="compiled"))
             self._record("numpy", lambda: ID(mech, q, qd, qdd, engine="numpy"))
         qs, qds, qdds = self.simm
 
@@ -154,6 +162,8 @@ class Case:
         r = {"layout": self.layout, "n": self.n, "links": J, "meshes": m, "size": J + m,
              "sim_batch": self.batch, "power_residual_rel": self.power_residual_rel,
              "torque_diff_rel": self.torque_diff_rel,
+             "generated_diff_rel": self.generated_diff_rel, "compile_s": self.compile_s,
+             "generated_us": 1e6 * self.best["generated"][k] / args.samples,
              "two_step_us": 1e6 * self.best["two_step"][k] / args.samples,
              "numpy_us": 1e6 * self.best["numpy"][k] / args.samples,
              "sim_us": 1e6 * self.best["sim"][k] / args.sim_samples}
@@ -164,18 +174,19 @@ class Case:
         return r
 
 
-HEAD = ("n", "links", "meshes", "links+meshes", "two-step [us]", "two-step numpy [us]",
-        "simultaneous [us]", "sim / two-step")
+HEAD = ("n", "links", "meshes", "links+meshes", "generated [us]", "generic [us]",
+        "numpy [us]", "simultaneous [us]", "sim / generated", "compile [s]")
 
 
 def fmt_row(r: dict) -> list[str]:
     return [str(r["n"]), str(r["links"]), str(r["meshes"]), str(r["size"]),
-            f"{r['two_step_us']:.2f}", f"{r['numpy_us']:.1f}", f"{r['sim_us']:.0f}",
-            f"{r['ratio']:.0f}"]
+            f"{r['generated_us']:.3f}", f"{r['two_step_us']:.2f}", f"{r['numpy_us']:.1f}",
+            f"{r['sim_us']:.0f}", f"{r['sim_us'] / r['generated_us']:.0f}",
+            f"{r['compile_s']:.1f}"]
 
 
 def print_table(rows: list[dict]) -> None:
-    head = HEAD + ("two-step wall", "sim wall")
+    head = HEAD + ("generic wall", "sim wall")
     w = [max(len(h), 8) for h in head]
     print("  ".join(h.rjust(k) for h, k in zip(head, w)))
     for r in rows:
@@ -183,7 +194,8 @@ def print_table(rows: list[dict]) -> None:
         print("  ".join(c.rjust(k) for c, k in zip(cells, w)))
     print(f"checks (200 samples each): largest power residual / peak motor power"
           f" {max(r['power_residual_rel'] for r in rows):.1e}; largest |two-step - simultaneous|"
-          f" motor torque / peak {max(r['torque_diff_rel'] for r in rows):.1e}")
+          f" motor torque / peak {max(r['torque_diff_rel'] for r in rows):.1e};"
+          f" |generated - generic| {max(r['generated_diff_rel'] for r in rows):.1e}")
 
 
 def print_markdown(rows: list[dict]) -> None:
@@ -198,7 +210,7 @@ def fits(rows: list[dict]) -> dict:
     size = [r["size"] for r in rows]
     J = [r["links"] for r in rows]
     out = {}
-    for key in ("two_step_us", "numpy_us", "sim_us"):
+    for key in ("generated_us", "two_step_us", "numpy_us", "sim_us"):
         y = [r[key] for r in rows]
         out[key] = {"line_n": line_fit(n, y), "line_size": line_fit(size, y),
                     "power_n": power_fit(n, y), "power_links": power_fit(J, y)}
@@ -206,7 +218,8 @@ def fits(rows: list[dict]) -> dict:
 
 
 def print_fits(layout: str, f: dict) -> None:
-    names = {"two_step_us": "two-step (compiled)", "numpy_us": "two-step (numpy)",
+    names = {"generated_us": "two-step (generated)", "two_step_us": "two-step (generic)",
+             "numpy_us": "two-step (numpy)",
              "sim_us": "simultaneous"}
     print(f"fits ({layout}): cost in us/sample")
     for key, label in names.items():
@@ -226,7 +239,8 @@ def plot(results: dict[str, list[dict]], fit: dict[str, dict], png: Path) -> Non
     import matplotlib.pyplot as plt
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4))
     style = {"base": "-", "local": "--"}
-    series = (("two_step_us", "two-step (compiled)", "C0", "o"),
+    series = (("generated_us", "two-step (generated kernel)", "C1", "D"),
+              ("two_step_us", "two-step (generic kernel)", "C0", "o"),
               ("numpy_us", "two-step (numpy)", "C2", "s"),
               ("sim_us", "simultaneous", "C3", "^"))
     for layout, rows in results.items():
@@ -238,10 +252,11 @@ def plot(results: dict[str, list[dict]], fit: dict[str, dict], png: Path) -> Non
             kw = dict(color=colour, marker=marker, ls=style[layout], ms=4)
             ax1.plot(n, y, label=f"{label}, {tag}", **kw)
             ax2.plot(size, y, **kw)
-        b, a, r2 = fit[layout]["two_step_us"]["line_size"]
         xs = np.linspace(size.min(), size.max(), 50)
-        ax2.plot(xs, a + b * xs, color="k", lw=0.8, ls=style[layout],
-                 label=f"line fit, two-step compiled ({tag}): R$^2$={r2:.3f}")
+        for key, name in (("generated_us", "generated"), ("two_step_us", "generic")):
+            b, a, r2 = fit[layout][key]["line_size"]
+            ax2.plot(xs, a + b * xs, color="k", lw=0.8, ls=style[layout],
+                     label=f"line fit, {name} ({tag}): R$^2$={r2:.3f}")
     ax1.set_yscale("log")
     ax1.set_xlabel("degrees of freedom n")
     ax1.set_ylabel("time per sample [µs]")

@@ -70,9 +70,6 @@ class _Writer:
         return _fmt(a) if isinstance(a, float) else a
 
 
-W = _Writer  # (for the type of the helpers below)
-
-
 def mul(a: Sym, b: Sym) -> Sym:
     if isinstance(a, float) and isinstance(b, float):
         return a * b

@@ -180,6 +180,18 @@ def test_generated_mechanisms_load_with_the_drawn_geometry(case, workdir):
 
 
 # ------------------------------------------------------------------------ 1. methods agree
+def _same_results(a, ref, label: str, case) -> None:
+    """Every output of ``a`` equals the reference's (REL of each column's peak), the
+    energies and the power residual included."""
+    diff = differences(outputs(a), outputs(ref), REL, label, case)
+    assert not diff, diff
+    for key in ("kinetic_energy", "potential_energy", "power_residual"):
+        x, y = getattr(a, key)[:, None], getattr(ref, key)[:, None]
+        r, _ = mismatch(x, y, REL, floor=max(FLOOR, 1e-12 * np.abs(ref.motor_power.array).max(initial=0)))
+        margin(label, r)
+        assert r <= 1.0, f"{label}: {key} differs"
+
+
 @budget(50)
 @given(case=mechanisms(), data=st.data())
 def test_two_step_equals_simultaneous(case, data, workdir):
@@ -198,13 +210,7 @@ def test_two_step_equals_simultaneous(case, data, workdir):
     ref = run(method="two-step", engine="numpy")
     if HAVE_NUMBA:
         fast = run(method="two-step", engine="compiled")
-        diff = differences(outputs(fast), outputs(ref), REL, "compiled vs numpy two-step", case)
-        assert not diff, diff
-        for key in ("kinetic_energy", "potential_energy", "power_residual"):
-            x, y = getattr(fast, key)[:, None], getattr(ref, key)[:, None]
-            r, _ = mismatch(x, y, REL, floor=max(FLOOR, 1e-12 * np.abs(ref.motor_power.array).max(initial=0)))
-            margin("compiled vs numpy two-step", r)
-            assert r <= 1.0, f"compiled vs numpy two-step: {key} differs"
+        _same_results(fast, ref, "compiled vs numpy two-step", case)
     sim = run(method="simultaneous")
     assert sim.inconsistent is None or not np.any(sim.inconsistent), \
         "the simultaneous method found no sign-consistent solution"
@@ -230,13 +236,7 @@ def test_generated_kernel_equals_numpy(case, data, workdir):
                                         load_moment=lm, engine=engine)
 
     ref, gen = run("numpy"), run("generated")
-    diff = differences(outputs(gen), outputs(ref), REL, "generated vs numpy two-step", case)
-    assert not diff, diff
-    for key in ("kinetic_energy", "potential_energy", "power_residual"):
-        x, y = getattr(gen, key)[:, None], getattr(ref, key)[:, None]
-        r, _ = mismatch(x, y, REL, floor=max(FLOOR, 1e-12 * np.abs(ref.motor_power.array).max(initial=0)))
-        margin("generated vs numpy two-step", r)
-        assert r <= 1.0, f"generated vs numpy two-step: {key} differs"
+    _same_results(gen, ref, "generated vs numpy two-step", case)
 
 
 # ------------------------------------------------------------------------ 2. power balance
