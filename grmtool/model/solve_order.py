@@ -11,6 +11,8 @@ components), not a special case per mechanism.
 """
 from __future__ import annotations
 
+import collections
+import heapq
 
 import numpy as np
 
@@ -53,32 +55,164 @@ def step1_matrix(parent: np.ndarray, joint_lines: list[Line3], mesh_links: np.nd
     return K
 
 
-def block_decomposition(K: np.ndarray) -> list[tuple[list[int], list[int]]]:
-    """Block-triangular form of K's incidence structure: [(equations, unknowns), ...] in
-    an order where each block needs only unknowns of earlier blocks. Equations are
-    matched to unknowns by a maximum bipartite matching; the blocks are the strongly
-    connected components of "equation e uses the unknown matched to e'"."""
-    import networkx as nx
+def block_decomposition(K: np.ndarray) -> tuple["Condensation", dict[int, int]]:
+    """Block-triangular form of K's incidence structure: the strongly connected
+    components of "equation e uses the unknown matched to e'", after equations are
+    matched to unknowns by a maximum bipartite matching (Hopcroft–Karp). Returns the
+    condensation and the matching (equation -> unknown). Raises ValueError with the
+    unmatched equations if there is no complete matching.
+
+    (Written here rather than with networkx, whose import alone is a quarter of
+    ``grmtool graph``'s latency; tests/unit/test_solve_order.py checks both agree.)"""
     n_eq, n_unk = K.shape
-    g = nx.Graph()
-    eqs = [("e", i) for i in range(n_eq)]
-    unks = [("u", i) for i in range(n_unk)]
-    g.add_nodes_from(eqs, bipartite=0)
-    g.add_nodes_from(unks, bipartite=1)
-    g.add_edges_from((("e", i), ("u", u)) for i, u in zip(*np.nonzero(K)))
-    matching = nx.bipartite.hopcroft_karp_matching(g, top_nodes=eqs)
-    unmatched = [i for i in range(n_eq) if ("e", i) not in matching]
+    rows, cols = np.nonzero(K)
+    uses: list[list[int]] = [[] for _ in range(n_eq)]          # equation -> unknowns
+    for i, u in zip(rows.tolist(), cols.tolist()):
+        uses[i].append(u)
+    eq_of = _hopcroft_karp(uses, n_unk)
+    unmatched = [i for i in range(n_eq) if eq_of[i] < 0]
     if unmatched:
         raise ValueError(unmatched)
-    match = {i: matching[("e", i)][1] for i in range(n_eq)}
+    match = {i: eq_of[i] for i in range(n_eq)}
     solver = {u: i for i, u in match.items()}          # unknown -> its equation
-    dep = nx.DiGraph()
-    dep.add_nodes_from(range(n_eq))
-    for i, u in zip(*np.nonzero(K)):
-        if solver[u] != i:
-            dep.add_edge(solver[u], int(i))            # solver[u] goes before i
-    cond = nx.condensation(dep)
-    return cond, match
+    after: list[list[int]] = [[] for _ in range(n_eq)]  # solver[u] goes before i
+    for i, u in zip(rows.tolist(), cols.tolist()):
+        j = solver.get(u)
+        if j is not None and j != i and i not in after[j]:
+            after[j].append(i)
+    return Condensation.of(after), match
+
+
+class Condensation:
+    """The strongly connected components of a digraph on 0..n-1 and the DAG between
+    them: ``members[c]`` (sorted), ``successors[c]``."""
+
+    def __init__(self, members: list[list[int]], successors: list[set[int]]):
+        self.members = members
+        self.successors = successors
+
+    @classmethod
+    def of(cls, succ: list[list[int]]) -> "Condensation":
+        comps = _strong_components(succ)
+        comp_of = {v: c for c, members in enumerate(comps) for v in members}
+        nxt: list[set[int]] = [set() for _ in comps]
+        for v, ws in enumerate(succ):
+            for w in ws:
+                if comp_of[v] != comp_of[w]:
+                    nxt[comp_of[v]].add(comp_of[w])
+        return cls([sorted(c) for c in comps], nxt)
+
+    def topological_order(self, key) -> list[int]:
+        """Components in an order where each comes after those it depends on, taking
+        among the ready ones the smallest ``key(c)`` first."""
+        indeg = [0] * len(self.members)
+        for ws in self.successors:
+            for w in ws:
+                indeg[w] += 1
+        ready = [(key(c), c) for c in range(len(indeg)) if indeg[c] == 0]
+        heapq.heapify(ready)
+        order = []
+        while ready:
+            _, c = heapq.heappop(ready)
+            order.append(c)
+            for w in self.successors[c]:
+                indeg[w] -= 1
+                if indeg[w] == 0:
+                    heapq.heappush(ready, (key(w), w))
+        return order
+
+
+def _hopcroft_karp(uses: list[list[int]], n_unk: int) -> list[int]:
+    """Maximum bipartite matching: for each equation its unknown, or -1."""
+    n = len(uses)
+    nil = n                                   # the free end of an augmenting path
+    eq_unk = [-1] * n
+    unk_eq = [nil] * n_unk
+    dist = [0.0] * (n + 1)
+    inf = float("inf")
+
+    def layers() -> bool:
+        queue = collections.deque()
+        for v in range(n):
+            if eq_unk[v] < 0:
+                dist[v] = 0.0
+                queue.append(v)
+            else:
+                dist[v] = inf
+        dist[nil] = inf
+        while queue:
+            v = queue.popleft()
+            if dist[v] < dist[nil]:
+                for u in uses[v]:
+                    w = unk_eq[u]
+                    if dist[w] == inf:
+                        dist[w] = dist[v] + 1
+                        queue.append(w)
+        return dist[nil] != inf
+
+    def augment(v: int) -> bool:
+        if v == nil:
+            return True
+        for u in uses[v]:
+            w = unk_eq[u]
+            if dist[w] == dist[v] + 1 and augment(w):
+                unk_eq[u], eq_unk[v] = v, u
+                return True
+        dist[v] = inf
+        return False
+
+    while layers():
+        for v in range(n):
+            if eq_unk[v] < 0:
+                augment(v)
+    return eq_unk
+
+
+def _strong_components(succ: list[list[int]]) -> list[list[int]]:
+    """Tarjan's strongly connected components (iterative), in the order they complete."""
+    n = len(succ)
+    index: list[int | None] = [None] * n
+    low = [0] * n
+    on_stack = [False] * n
+    stack: list[int] = []
+    comps: list[list[int]] = []
+    counter = 0
+    for root in range(n):
+        if index[root] is not None:
+            continue
+        work = [(root, 0)]
+        while work:
+            v, i = work.pop()
+            if i == 0:
+                index[v] = low[v] = counter
+                counter += 1
+                stack.append(v)
+                on_stack[v] = True
+            descended = False
+            for j in range(i, len(succ[v])):
+                w = succ[v][j]
+                if index[w] is None:
+                    work.append((v, j + 1))
+                    work.append((w, 0))
+                    descended = True
+                    break
+                if on_stack[w]:
+                    low[v] = min(low[v], index[w])
+            if descended:
+                continue
+            if low[v] == index[v]:
+                comp = []
+                while True:
+                    w = stack.pop()
+                    on_stack[w] = False
+                    comp.append(w)
+                    if w == v:
+                        break
+                comps.append(comp)
+            if work:
+                parent = work[-1][0]
+                low[parent] = min(low[parent], low[v])
+    return comps
 
 
 def solve_blocks(K: np.ndarray, order: list[list[int]], match: dict[int, int]) -> tuple[SolveBlock, ...]:
@@ -148,23 +282,20 @@ def line_positions(lines: tuple[TransmissionLine, ...], link_names: tuple[str, .
     return keys
 
 
-def ordered_blocks(cond: nx.DiGraph, joint_link_names: list[str], keys: dict[str, tuple],
-                   n_primary: int) -> list[list[int]]:
+def ordered_blocks(cond: Condensation, joint_link_names: list[str], keys: dict[str, tuple],
+                   n_primary: int) -> tuple[list[list[int]], list[tuple]]:
     """Topological order of the condensation, preferring the highest level first and
-    following each transmission line from its primary end to its input link."""
-    import networkx as nx
+    following each transmission line from its primary end to its input link (ties: the
+    block with the smallest equation index first)."""
     def eq_key(e: int) -> tuple:
         name = joint_link_names[e]
         if name in keys:
             return keys[name]
         return (-(e + 1) if e < n_primary else 0, 10**6, 0)
 
-    block_key = {c: min(eq_key(e) for e in cond.nodes[c]["members"]) + (c,) for c in cond.nodes}
-    order = list(nx.lexicographical_topological_sort(cond, key=lambda c: block_key[c]))
-    out = []
-    for c in order:
-        members = sorted(cond.nodes[c]["members"], key=lambda e: (eq_key(e), e))
-        out.append(members)
+    block_key = [min(eq_key(e) for e in members) + (members[0],) for members in cond.members]
+    order = cond.topological_order(lambda c: block_key[c])
+    out = [sorted(cond.members[c], key=lambda e: (eq_key(e), e)) for c in order]
     return out, [block_key[c] for c in order]
 
 
