@@ -9,7 +9,7 @@ every constant of the model (rotations, centres of mass, inertias, the step-1 in
 gravity) is written into the source as a literal, and one loop over the samples holds
 all of a sample's state in local variables (registers), which LLVM vectorises across
 samples. Cosine and sine of the joint angles are computed in that loop too (fdlibm's
-polynomials, see :func:`_sincos_source`).
+polynomials, see ``_SINCOS``).
 
 Same equations, same order of operations as :mod:`.fast` (and so as the numpy
 reference): a product with a constant zero and a sum with a constant zero are left out,
@@ -34,7 +34,7 @@ import numpy as np
 
 from .fast import HAVE_NUMBA, get_fast_model, prefaulted
 
-# beyond this |angle| (rad) the two-constant Cody-Waite reduction of the kernel's sine
+# beyond this |angle| (rad) the three-part Cody-Waite reduction of the kernel's sine
 # and cosine would lose digits; the caller then takes the generic kernel (numpy's trig)
 TRIG_LIMIT = 1.0e5
 
