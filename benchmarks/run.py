@@ -3,8 +3,9 @@ performance issue, all measured in this one run, one core.
 
     python benchmarks/run.py [--samples 1000000] [--mechanism mechanisms/paper-3dof.yaml]
 
-Rows (samples/s, best of --repeat rounds; every round runs each fast row once, in turn,
-so that a slow spell of the machine falls on all of them alike):
+Rows (samples/s, best of --repeat; the kernels into preallocated outputs and Pinocchio
+run in rounds, each once per round in turn, so that a slow spell of the machine falls
+on all of them alike; the calls into new arrays run back to back, see ``new_memory``):
 - grmtool two-step, the mechanism's generated kernel, through ``inverse_dynamics``:
   motor torques + every mesh force + every joint reaction + energies and power/axial
   residuals (the full analysis, in process, into new output arrays);
@@ -47,22 +48,14 @@ def best_of(fns: dict, repeat: int) -> dict:
     return t
 
 
-def generated_outputs(mech, N):
-    from grmtool.dynamics.generated import new_outputs
-    return new_outputs(mech, N)
-
-
-def new_memory(mb: float, idle: float) -> float:
-    """Seconds to allocate and first write ``mb`` MB (one write per page), after ``idle``
-    seconds of sleep since the same amount was freed."""
-    import numpy as np
-    a = np.empty(int(mb * 1e6 / 8))
-    a[::512] = 0.0
-    del a
+def new_memory(shape, idle: float) -> float:
+    """Seconds to allocate and first write (once per page) an array of ``shape``, after
+    ``idle`` seconds of sleep since the same amount was freed."""
+    from grmtool.dynamics.fast import prefaulted
+    prefaulted(shape)                    # (freed at once)
     time.sleep(idle)
     tic = time.perf_counter()
-    a = np.empty(int(mb * 1e6 / 8))
-    a[::512] = 0.0
+    prefaulted(shape)
     return time.perf_counter() - tic
 
 
@@ -148,10 +141,12 @@ def main() -> None:
           f" (new outputs), {pre / pin_rate:.2f}x (preallocated, as tau); target 2x")
     print(f"          full loads / simultaneous = {full / rate['grmtool simultaneous']:.0f}x;"
           f" target 20x")
-    mb = sum(np.asarray(v).nbytes for k, v in generated_outputs(mech, N).items() if k == "_O") / 1e6
-    print(f"new output arrays ({mb:,.0f} MB) first written: {new_memory(mb, 0.0):.3f} s back to"
-          f" back, {new_memory(mb, 3.0):.3f} s after 3 s idle (a virtual machine may hand freed"
-          f" memory back to its host, which then faults it in anew)")
+    from grmtool.dynamics.generated import output_rows
+    shape = (output_rows(mech)["_count"], N)
+    print(f"new output arrays ({8 * shape[0] * N / 1e6:,.0f} MB) first written:"
+          f" {new_memory(shape, 0.0):.3f} s back to back, {new_memory(shape, 3.0):.3f} s after"
+          f" 3 s idle (a virtual machine may hand freed memory back to its host, which then"
+          f" faults it in anew)")
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak resident memory: {rss:,.0f} MB")
 

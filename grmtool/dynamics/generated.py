@@ -28,6 +28,7 @@ import importlib.util
 import os
 import sys
 import tempfile
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -183,6 +184,24 @@ def sincos_source() -> str:
     return _module(w, [], args="x, c, t", size="x.shape[0]")
 
 
+@dataclass
+class _Links:
+    """Each link's expressions (per link index): rotation (row-major 9) and origin in
+    the world, angular velocity and acceleration, velocity and acceleration of its
+    origin, and its wrench (force F, moment M about the world origin), which step 2
+    accumulates; E: kinetic energy, potential energy, d(T+V)/dt, load power."""
+
+    R: dict[int, list[Sym]]
+    O: dict[int, list[Sym]]
+    om: dict[int, list[Sym]]
+    omd: dict[int, list[Sym]]
+    vo: dict[int, list[Sym]]
+    ao: dict[int, list[Sym]]
+    F: dict[int, list[Sym]]
+    M: dict[int, list[Sym]]
+    E: list[Sym]
+
+
 def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
     """The Python source of ``kernel(th, thd, thdd, lf, lm, O) -> count`` for
     ``mech``: th, thd, thdd (N, n) primary joint variables; lf, lm (N, 3) end-effector
@@ -194,10 +213,28 @@ def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
     rows = output_rows(mech)
     fm = get_fast_model(mech)
     w = _Writer()
-    n, L = fm.n, fm.parent.shape[0]
-    J, m, na = L - 1, fm.gear_c.shape[0], fm.act_joint.shape[0]
-    g = consts(fm.gravity)
-    # ---- inputs: angles (cos, sin computed here), rates and accelerations of all joints
+    m = fm.gear_c.shape[0]
+    ct, st, rate, acc = _joint_inputs(w, fm)
+    s = _forward_pass(w, fm, ct, st, rate, acc)
+    _end_effector_load(w, fm, s, has_lf, has_lm)
+    if stop == 1:
+        return _module(w, _kept(fm, s, rows))
+    x = _step1(w, fm, s)
+    if stop == 2:
+        return _module(w, _kept(fm, s, rows)
+                       + [(rows["tangential"] + u, x[u]) for u in range(m)]
+                       + [(rows["motor_torque"] + a, x[m + a]) for a in range(len(x) - m)])
+    out = _mesh_forces(w, fm, s, x, rows)
+    _subtree_wrenches(w, fm, s)
+    out += _motors_and_power(fm, s, x, rate, rows)
+    out += _reactions(w, fm, s, x, rows)
+    return _module(w, out)
+
+
+def _joint_inputs(w: _Writer, fm):
+    """Cosine and sine of the primary joint angles (computed in the kernel), and the
+    rates and accelerations of all joints (secondary ones through G)."""
+    n, J = fm.n, fm.parent.shape[0] - 1
     ct, st, rate, acc = {}, {}, {}, {}
     for j in range(n):
         w.lines.append(f"x_{j} = th[s, {j}] + {_fmt(fm.theta_offset[j + 1])}"
@@ -210,21 +247,19 @@ def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
         G = consts(fm.G[j])
         rate[j] = w.let(total(0.0, *(mul(G[k], rate[k]) for k in range(n))), "rt")
         acc[j] = w.let(total(0.0, *(mul(G[k], acc[k]) for k in range(n))), "ac")
-    # ---- forward pass over links (as fast._forward_link)
-    R = {0: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]}
-    O = {0: [0.0] * 3}
-    om = {0: [0.0] * 3}
-    omd = {0: [0.0] * 3}
-    vo = {0: [0.0] * 3}
-    ao = {0: [-g[0], -g[1], -g[2]]}
-    F: dict[int, list[Sym]] = {0: [0.0] * 3}
-    M: dict[int, list[Sym]] = {0: [0.0] * 3}
-    E0: Sym = 0.0
-    E1: Sym = 0.0
-    E2: Sym = 0.0
-    for i in range(1, L):
-        p, j, prim = int(fm.parent[i]), i - 1, i <= n
-        P = R[p]
+    return ct, st, rate, acc
+
+
+def _forward_pass(w: _Writer, fm, ct, st, rate, acc) -> _Links:
+    """Kinematics and inertia wrenches, link by link (as fast._forward_link)."""
+    g = consts(fm.gravity)
+    zero = [0.0] * 3
+    s = _Links(R={0: [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]}, O={0: zero},
+               om={0: zero}, omd={0: zero}, vo={0: zero}, ao={0: [-g[0], -g[1], -g[2]]},
+               F={0: zero}, M={0: zero}, E=[0.0, 0.0, 0.0, 0.0])
+    for i in range(1, fm.parent.shape[0]):
+        p, j, prim = int(fm.parent[i]), i - 1, i <= fm.n
+        P = s.R[p]
         if prim:
             Mc = consts(fm.rx[i])
             e0 = consts(fm.p_child[i])
@@ -237,8 +272,8 @@ def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
             e0 = consts(fm.fixed_origin[i])
         A = w.lets([dot(P[3 * r:3 * r + 3], col(Mr, c)) for r in range(3) for c in range(3)],
                    f"R{i}")
-        R[i] = A
-        wp, wdp = om[p], omd[p]
+        s.R[i] = A
+        wp, wdp = s.om[p], s.omd[p]
         rt, ac_ = rate[j], acc[j]
         if prim:
             z = col(P, 2)
@@ -250,15 +285,15 @@ def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
         wv = w.lets(vadd(wp, rz), f"w{i}")
         wc = cross(wp, rz)
         wd = w.lets([add(add(wdp[k], mul(ac_, z[k])), wc[k]) for k in range(3)], f"wd{i}")
-        om[i], omd[i] = wv, wd
+        s.om[i], s.omd[i] = wv, wd
         fw, fd = (wv, wd) if prim else (wp, wdp)
-        oi = w.lets(vadd(O[p], e), f"o{i}")
-        O[i] = oi
+        oi = w.lets(vadd(s.O[p], e), f"o{i}")
+        s.O[i] = oi
         t = w.lets(cross(fw, e), f"t{i}")
-        vi = w.lets(vadd(vo[p], t), f"v{i}")
+        vi = w.lets(vadd(s.vo[p], t), f"v{i}")
         c1, c2 = cross(fd, e), cross(fw, t)
-        ai = w.lets([add(add(ao[p][k], c1[k]), c2[k]) for k in range(3)], f"a{i}")
-        vo[i], ao[i] = vi, ai
+        ai = w.lets([add(add(s.ao[p][k], c1[k]), c2[k]) for k in range(3)], f"a{i}")
+        s.vo[i], s.ao[i] = vi, ai
         d = w.lets(matvec(A, consts(fm.com[i])), f"d{i}")
         pc = w.lets(vadd(oi, d), f"pc{i}")
         u = w.lets(cross(wv, d), f"u{i}")
@@ -275,17 +310,23 @@ def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
         mi = float(fm.mass[i])
         Fi = w.lets([mul(mi, a) for a in accel], f"F{i}")
         pxF = cross(pc, Fi)
-        F[i] = Fi
-        M[i] = w.lets(vadd(Nw, pxF), f"M{i}")
+        s.F[i] = Fi
+        s.M[i] = w.lets(vadd(Nw, pxF), f"M{i}")
         ke = mul(0.5, total(mul(mi, total(*(mul(v, v) for v in vc))),
                             mul(wl[0], Iw[0]), mul(wl[1], Iw[1]), mul(wl[2], Iw[2])))
-        E0 = w.let(add(E0, ke), "E0")
-        E1 = w.let(sub(E1, mul(mi, dot(g, pc))), "E1")
-        E2 = w.let(add(E2, total(mul(vc[0], Fi[0]), mul(vc[1], Fi[1]), mul(vc[2], Fi[2]),
-                                 mul(wv[0], Nw[0]), mul(wv[1], Nw[1]), mul(wv[2], Nw[2]))), "E2")
-    # ---- end-effector load
-    ee = n
-    A = R[ee]
+        s.E[0] = w.let(add(s.E[0], ke), "E0")
+        s.E[1] = w.let(sub(s.E[1], mul(mi, dot(g, pc))), "E1")
+        s.E[2] = w.let(add(s.E[2], total(mul(vc[0], Fi[0]), mul(vc[1], Fi[1]), mul(vc[2], Fi[2]),
+                                         mul(wv[0], Nw[0]), mul(wv[1], Nw[1]), mul(wv[2], Nw[2]))),
+                       "E2")
+    return s
+
+
+def _end_effector_load(w: _Writer, fm, s: _Links, has_lf: bool, has_lm: bool) -> None:
+    """The end-effector load (constant plus per sample, in its frame) taken off the
+    end effector's wrench; its power into E[3]."""
+    ee = fm.n
+    A = s.R[ee]
     fl = consts(fm.load_force)
     ml = consts(fm.load_moment)
     fl = [add(fl[k], f"lf[s, {k}]") if has_lf else fl[k] for k in range(3)]
@@ -294,30 +335,46 @@ def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
     f_ = w.lets(matvec(A, fl), "lfe")
     m_ = w.lets(matvec(A, ml), "lme")
     rl = w.lets(matvec(A, consts(fm.load_point)), "rl")
-    pl = w.lets(vadd(O[ee], rl), "pl")
-    F[ee] = w.lets(vsub(F[ee], f_), f"F{ee}")
+    pl = w.lets(vadd(s.O[ee], rl), "pl")
+    s.F[ee] = w.lets(vsub(s.F[ee], f_), f"F{ee}")
     plf = cross(pl, f_)
-    M[ee] = w.lets([sub(M[ee][k], add(plf[k], m_[k])) for k in range(3)], f"M{ee}")
-    vp = w.lets(vadd(vo[ee], cross(om[ee], rl)), "vp")
-    E3 = w.let(total(mul(f_[0], vp[0]), mul(f_[1], vp[1]), mul(f_[2], vp[2]),
-                     mul(m_[0], om[ee][0]), mul(m_[1], om[ee][1]), mul(m_[2], om[ee][2])), "E3")
-    if stop == 1:
-        keep = total(E2, E3, *(c for i in range(1, L) for c in list(F[i]) + list(M[i])))
-        return _module(w, [(rows["kinetic_energy"], E0), (rows["potential_energy"], E1),
-                           (rows["power_residual"], keep)])
-    # ---- step 1: subtree sums, right-hand sides, block solve
-    T = {i: list(F[i]) + list(M[i]) for i in range(L)}
+    s.M[ee] = w.lets([sub(s.M[ee][k], add(plf[k], m_[k])) for k in range(3)], f"M{ee}")
+    om = s.om[ee]
+    vp = w.lets(vadd(s.vo[ee], cross(om, rl)), "vp")
+    s.E[3] = w.let(total(mul(f_[0], vp[0]), mul(f_[1], vp[1]), mul(f_[2], vp[2]),
+                         mul(m_[0], om[0]), mul(m_[1], om[1]), mul(m_[2], om[2])), "E3")
+
+
+def _kept(fm, s: _Links, rows) -> list[tuple[int, Sym]]:
+    """What a stopped (profiling) kernel writes: the energies, and one sum of every
+    wrench, so that nothing computed is optimised away."""
+    keep = total(s.E[2], s.E[3], *(c for i in range(1, fm.parent.shape[0])
+                                   for c in list(s.F[i]) + list(s.M[i])))
+    return [(rows["kinetic_energy"], s.E[0]), (rows["potential_energy"], s.E[1]),
+            (rows["power_residual"], keep)]
+
+
+def _joint_frame(fm, i: int) -> int:
+    """The link whose z axis is joint i-1's axis: the parent of a primary link, a
+    secondary link itself."""
+    return int(fm.parent[i]) if i <= fm.n else i
+
+
+def _step1(w: _Writer, fm, s: _Links) -> dict[int, Sym]:
+    """Step 1: subtree sums, the axial moment balance per joint, the constant blocks
+    solved in order. Returns the unknowns: tangential forces, then actuator torques."""
+    L = fm.parent.shape[0]
+    T = {i: list(s.F[i]) + list(s.M[i]) for i in range(L)}
     for i in range(L - 1, 0, -1):
         p = int(fm.parent[i])
         if p != 0:
             T[p] = w.lets([add(a, b) for a, b in zip(T[p], T[i])], f"T{p}")
     rhs = []
-    for j in range(J):
+    for j in range(L - 1):
         i = j + 1
-        a = int(fm.parent[i]) if i <= n else i
-        z, q = col(R[a], 2), O[a]
-        f = T[i][:3]
-        qf = cross(q, f)
+        a = _joint_frame(fm, i)
+        z, q = col(s.R[a], 2), s.O[a]
+        qf = cross(q, T[i][:3])
         mm = [sub(T[i][3 + k], qf[k]) for k in range(3)]
         rhs.append(w.let(dot(z, mm), f"rhs{j}"))
     x: dict[int, Sym] = {}
@@ -337,57 +394,75 @@ def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
                 acc_x[u_] = add(acc_x[u_], mul(float(fm.blk_inv[i0 + r * nb + c]), v))
         for u_, e in acc_x.items():
             x[u_] = w.let(e, f"x{u_}")
-    if stop == 2:
-        keep = total(E2, E3, *(c for i in range(1, L) for c in list(F[i]) + list(M[i])))
-        return _module(w, [(rows["kinetic_energy"], E0), (rows["potential_energy"], E1),
-                           (rows["power_residual"], keep)]
-                       + [(rows["tangential"] + u_, x[u_]) for u_ in range(m)]
-                       + [(rows["motor_torque"] + a_, x[m + a_]) for a_ in range(na)])
-    # ---- step 2: mesh forces on both gears, subtree sums, reactions
-    out: list[tuple[int, Sym]] = []
-    for u_ in range(m):
+    return x
+
+
+def _mesh_forces(w: _Writer, fm, s: _Links, x, rows) -> list[tuple[int, Sym]]:
+    """Each pair's contact force (from t and the constant radial and axial
+    coefficients) onto both gears' wrenches; the mesh-force outputs."""
+    out = []
+    for u_ in range(fm.gear_c.shape[0]):
         c_, gj, gk = int(fm.gear_c[u_]), int(fm.gear_j[u_]), int(fm.gear_k[u_])
         t_ = x[u_]
         at = w.let(f"abs({t_})" if isinstance(t_, str) else abs(t_), "at")
-        lx, lz = w.let(mul(float(fm.radial_coef[u_]), at), "lx"), w.let(mul(float(fm.axial_coef[u_]), at), "lz")
+        lx = w.let(mul(float(fm.radial_coef[u_]), at), "lx")
+        lz = w.let(mul(float(fm.axial_coef[u_]), at), "lz")
         h = w.lets(matvec(consts(fm.mesh_rot[u_]), [lx, t_, lz]), "h")
-        C = R[c_]
+        C = s.R[c_]
         gf = w.lets(matvec(C, h), "gf")
         kc = consts(fm.contact[u_])
-        q = w.lets([total(O[c_][r], mul(C[3 * r], kc[0]), mul(C[3 * r + 1], kc[1]),
+        q = w.lets([total(s.O[c_][r], mul(C[3 * r], kc[0]), mul(C[3 * r + 1], kc[1]),
                           mul(C[3 * r + 2], kc[2])) for r in range(3)], "q")
         mom = w.lets(cross(q, gf), "mm")
         if gj != 0:
-            F[gj] = w.lets(vsub(F[gj], gf), f"F{gj}")
-            M[gj] = w.lets(vsub(M[gj], mom), f"M{gj}")
+            s.F[gj] = w.lets(vsub(s.F[gj], gf), f"F{gj}")
+            s.M[gj] = w.lets(vsub(s.M[gj], mom), f"M{gj}")
         if gk != 0:
-            F[gk] = w.lets(vadd(F[gk], gf), f"F{gk}")
-            M[gk] = w.lets(vadd(M[gk], mom), f"M{gk}")
+            s.F[gk] = w.lets(vadd(s.F[gk], gf), f"F{gk}")
+            s.M[gk] = w.lets(vadd(s.M[gk], mom), f"M{gk}")
         out += [(rows["tangential"] + u_, t_), (rows["radial"] + u_, lx), (rows["axial"] + u_, lz)]
-    for i in range(L - 1, 0, -1):
+    return out
+
+
+def _subtree_wrenches(w: _Writer, fm, s: _Links) -> None:
+    """Each link's wrench becomes that of its subtree, leaves first."""
+    for i in range(fm.parent.shape[0] - 1, 0, -1):
         p = int(fm.parent[i])
         if p != 0:
-            F[p] = w.lets(vadd(F[p], F[i]), f"F{p}")
-            M[p] = w.lets(vadd(M[p], M[i]), f"M{p}")
+            s.F[p] = w.lets(vadd(s.F[p], s.F[i]), f"F{p}")
+            s.M[p] = w.lets(vadd(s.M[p], s.M[i]), f"M{p}")
+
+
+def _motors_and_power(fm, s: _Links, x, rate, rows) -> list[tuple[int, Sym]]:
+    """Motor torques and speeds, the energies and the power residual."""
+    m = fm.gear_c.shape[0]
+    out = []
     pw: Sym = 0.0
-    for a_ in range(na):
+    for a_ in range(fm.act_joint.shape[0]):
         xi, sp = x[m + a_], rate[int(fm.act_joint[a_])]
         out += [(rows["motor_torque"] + a_, xi), (rows["motor_speed"] + a_, sp)]
         pw = add(pw, mul(xi, sp))
-    out += [(rows["kinetic_energy"], E0), (rows["potential_energy"], E1),
-            (rows["power_residual"], sub(add(pw, E3), E2))]
+    return out + [(rows["kinetic_energy"], s.E[0]), (rows["potential_energy"], s.E[1]),
+                  (rows["power_residual"], sub(add(pw, s.E[3]), s.E[2]))]
+
+
+def _reactions(w: _Writer, fm, s: _Links, x, rows) -> list[tuple[int, Sym]]:
+    """Each joint's reaction in its bearing frame (x from the child link, z the axis),
+    and the largest axial residual over the joints."""
+    m = fm.gear_c.shape[0]
+    out = []
     axres: Sym = 0.0
-    for j in range(J):
+    for j in range(fm.parent.shape[0] - 1):
         i = j + 1
         off, aj = float(fm.bearing_offset[j]), int(fm.joint_act[j])
-        a = int(fm.parent[i]) if i <= n else i
-        z = col(R[a], 2)
-        xv = col(R[i], 0)
-        y = w.lets(cross(z, xv), "y") if i <= n else col(R[i], 1)
-        bp = w.lets([add(O[a][k], mul(off, z[k])) for k in range(3)], "bp")
-        f = F[i]
+        a = _joint_frame(fm, i)
+        z = col(s.R[a], 2)
+        xv = col(s.R[i], 0)
+        y = w.lets(cross(z, xv), "y") if i <= fm.n else col(s.R[i], 1)
+        bp = w.lets([add(s.O[a][k], mul(off, z[k])) for k in range(3)], "bp")
+        f = s.F[i]
         bf = cross(bp, f)
-        mm = w.lets([sub(M[i][k], bf[k]) for k in range(3)], "jm")
+        mm = w.lets([sub(s.M[i][k], bf[k]) for k in range(3)], "jm")
         r0 = rows["joint_force"] + 3 * j
         out += [(r0, dot(xv, f)), (r0 + 1, dot(y, f)), (r0 + 2, dot(z, f))]
         r1 = rows["joint_moment"] + 2 * j
@@ -398,7 +473,7 @@ def kernel_source(mech, has_lf: bool, has_lm: bool, stop: int = 3) -> str:
         nz = w.let(nz, "nz")
         axres = w.let(f"max({_Writer.s(axres)}, abs({_Writer.s(nz)}))", "axr")
     out.append((rows["axial_residual"], axres))
-    return _module(w, out)
+    return out
 
 
 def _module(w: _Writer, out: list[tuple[int, Sym]], args: str = "th, thd, thdd, lf, lm, O",

@@ -72,8 +72,7 @@ def evaluate_variant(ctx: Context, variant: Variant) -> dict:
         mech = compile_mechanism(parse_spec(data, ctx.lines, ctx.mech_file), ctx.lines,
                                  ctx.mech_file)
         for _, traj in ctx.trajectories:
-            res = (analyze(mech, traj, method=ctx.method, engine=_variant_engine())
-                   if ctx.engine == "auto" else _analyze_with(mech, traj, ctx.method, ctx.engine))
+            res = analyze(mech, traj, method=ctx.method, engine=_variant_engine(ctx.engine))
             for metric in _metrics(ctx.metrics):
                 accumulate(metrics, metric, metric.compute(res))
         missing = [c for c in ctx.metric_columns if c not in metrics]
@@ -110,27 +109,14 @@ def _located_in_base(exc: GrmError, ctx: Context) -> GrmError:
     return type(exc)(exc.message, file=exc.file, key=exc.key)
 
 
-def _variant_engine() -> str:
-    """The "auto" engine of a sweep: the generic compiled kernel. Every variant is a new
-    mechanism, for which a generated kernel would first be compiled (seconds)."""
+def _variant_engine(engine: str) -> str:
+    """The inverse-dynamics engine of a variant: "auto" is the generic compiled kernel in
+    a sweep, since every variant is a new mechanism, for which a generated kernel would
+    first be compiled (seconds)."""
+    if engine != "auto":
+        return engine
     from ..dynamics.fast import HAVE_NUMBA
     return "compiled" if HAVE_NUMBA else "numpy"
-
-
-def _analyze_with(mech, traj, method: str, engine: str):
-    """:func:`grmtool.analyze` with a chosen inverse-dynamics engine."""
-    from ..analysis import CHUNK_SAMPLES, inverse_dynamics
-    from ..results import concatenate
-    N = traj.t.shape[0]
-    parts = []
-    for start in range(0, N, CHUNK_SAMPLES):
-        sl = slice(start, min(N, start + CHUNK_SAMPLES))
-        parts.append(inverse_dynamics(
-            mech, traj.theta[sl], traj.theta_d[sl], traj.theta_dd[sl], t=traj.t[sl],
-            load_force=None if traj.load_force is None else traj.load_force[sl],
-            load_moment=None if traj.load_moment is None else traj.load_moment[sl],
-            method=method, rates_derived=traj.rates_derived, engine=engine))
-    return concatenate(parts)
 
 
 def run_batch(ctx: Context, batch: list[Variant],
