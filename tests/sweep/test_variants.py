@@ -221,3 +221,33 @@ def test_sweep_error_names_file_key_line(tmp_path):
         plan_of(tmp_path, "parameters:\n  - {path: links.hand.mass, vals: [1]}\n")
     assert e.value.line == 4 and e.value.key == "parameters[0].vals"
     assert "unknown key 'vals'" in str(e.value)
+
+
+def test_every_engine_gives_the_same_row(tmp_path):
+    """``--engine auto|generated|compiled|numpy``: one variant, the same metrics (auto is
+    the generic compiled kernel in a sweep; generated compiles this variant's kernel)."""
+    from grmtool.dynamics.fast import HAVE_NUMBA
+    if not HAVE_NUMBA:
+        pytest.skip("numba not installed")
+    plan = plan_of(tmp_path, """\
+parameters:
+  - {path: links.hand.mass, values: [2.25]}
+metrics: [rms_torque, peak_tilt]
+""")
+    rows = {e: run_in_process(plan, engine=e)[0] for e in ("numpy", "auto", "compiled", "generated")}
+    ref = rows.pop("numpy")
+    assert ref["status"] == "ok"
+    keys = [k for k in ref if k.startswith(("rms_torque.", "peak_tilt."))]
+    assert keys
+    for engine, row in rows.items():
+        assert row["status"] == "ok", (engine, row["error"])
+        for k in keys:
+            assert math.isclose(row[k], ref[k], rel_tol=1e-9), (engine, k)
+
+
+def test_unknown_engine(tmp_path):
+    from grmtool.sweep.run import with_engine
+    plan = plan_of(tmp_path, "parameters:\n  - {path: links.hand.mass, values: [2.0]}\n")
+    with pytest.raises(ValueError, match="unknown engine 'fortran'; use auto, generated,"
+                                         " compiled or numpy"):
+        with_engine(plan.context, "fortran")
