@@ -222,7 +222,10 @@ def report(
     force: Annotated[bool, typer.Option("--force", help="Replace an existing result folder.")] = False,
 ):
     """Size gears, bearings and motors from the load histories of a duty cycle:
-    pass/fail per part, the size that would pass, report.md, report.json and plots."""
+    pass/fail per part, the size that would pass, report.md, report.json and plots.
+    Exit code 0: pass (every part checked and passes); 1: a part fails; 3: incomplete
+    (a part lacks the data to be checked; the report says which); 2: bad input. The
+    report is written in the first three cases."""
     from ..sizing import run_report
     from .report_render import report_tables
     run = run_report(mechanism, trajectory, results=results, out=out, force=force,
@@ -231,6 +234,10 @@ def report(
     con = _console()
     report_tables(run.report.data, con)
     con.print(f"report written to {run.folder}/", markup=False)
+    from ..sizing.report import EXIT_CODES
+    code = EXIT_CODES[run.report.data["status"]]
+    if code:
+        raise typer.Exit(code)
 
 
 @app.command("trajectory")

@@ -30,7 +30,8 @@ def report_tables(data: dict, console: Console) -> None:
             console.print(f"  [yellow]note:[/yellow] {escape(note)}")
     for w in data["warnings"]:
         console.print(f"[yellow]warning:[/yellow] {escape(w)}")
-    s = data["summary"]
-    style = STATUS_STYLE[s["status"]]
-    failing = f" — failing: {', '.join(s['failing'])}" if s["failing"] else ""
-    console.print(f"sizing: [{style}]{s['status']}[/{style}]{escape(failing)}")
+    from ..sizing.report import status_line
+    status = data["status"]
+    style = STATUS_STYLE[status]
+    rest = status_line(data)[len(status):]
+    console.print(f"sizing: [{style}]{status}[/{style}]{escape(rest)}", soft_wrap=True)

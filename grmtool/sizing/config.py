@@ -103,5 +103,20 @@ def check(spec: MechanismSpec, lines: LineMap | None = None, file: str | None = 
                                 f" must be between 0 and 45 degrees, got {deg:.4g} degrees")
 
 
+#: A motor ``max_speed`` above this (rad/s, about 19 100 rpm) is doubted out loud: it is
+#: what a number written in rpm looks like (3000 rpm read as rad/s is 28 600 rpm).
+MAX_PLAUSIBLE_MOTOR_SPEED = 2000.0
+
+
+def speed_doubt(max_speed: float | None) -> str | None:
+    """The warning for a motor speed limit that looks like rpm, or None."""
+    if max_speed is None or max_speed <= MAX_PLAUSIBLE_MOTOR_SPEED:
+        return None
+    return (f"{max_speed:g} rad/s ({max_speed * 30.0 / math.pi:.0f} rpm) is faster than a robot"
+            f" motor turns (above {MAX_PLAUSIBLE_MOTOR_SPEED:g} rad/s ="
+            f" {MAX_PLAUSIBLE_MOTOR_SPEED * 30.0 / math.pi:.0f} rpm): was it given in rpm?"
+            f" max_speed is in rad/s ({max_speed:g} rpm = {max_speed * math.pi / 30.0:.4g} rad/s)")
+
+
 def angle_to_rad(spec: MechanismSpec) -> float:
     return math.pi / 180.0 if spec.angle_unit == "deg" else 1.0

@@ -462,9 +462,13 @@ def size_pair(geo: PairGeometry, mats: tuple[Material | None, Material | None],
                         " given, the forces the pitch radius")
     if mats[0] is None or mats[1] is None:
         reasons.append("no material given: stresses only, no allowables")
+    unrated = [gear for gear, mat in enumerate(mats) if mat is not None
+               and mat.contact_allowable is None]
+    if unrated:
+        whose = "neither material has" if len(unrated) == 2 else f"{'jk'[unrated[0]]}'s material has"
+        reasons.append(f"{whose} a contact rating (contact_allowable): the flanks (pitting)"
+                       " are not checked")
     for gear, mat in enumerate(mats):
-        if mat is not None and mat.contact_allowable is None:
-            warnings.append(f"{'jk'[gear]}'s material has no contact rating: flanks not checked")
         if mat is not None and mat.hardness is not None and not 150 <= mat.hardness <= 400 \
                 and mat.curve in ("through-hardened", "nitrided"):
             warnings.append(f"hardness {mat.hardness:g} HB is outside the AGMA fits (150-400 HB)")

@@ -7,6 +7,10 @@ import numpy as np
 from . import loads as ld
 
 LIMITS = ("peak_torque", "continuous_torque", "max_speed", "max_power")
+#: The limits without which a motor is not checked (``incomplete``): its peak torque, its
+#: continuous (thermal) torque against the RMS torque, and its speed. ``max_power`` is
+#: optional (many datasheets give none; the torque and speed limits bound it).
+REQUIRED_LIMITS = ("peak_torque", "continuous_torque", "max_speed")
 
 
 def envelope_torque(speed: np.ndarray, limits: dict) -> np.ndarray:
@@ -43,9 +47,9 @@ def size_motor(t: np.ndarray, torque: np.ndarray, speed: np.ndarray, power: np.n
                        "utilisation": values[key] / lim if lim else None,
                        "pass": None if lim is None else bool(values[key] <= lim)}
     outside = np.abs(torque) > envelope_torque(speed, limits) * (1 + 1e-12)
-    given = [k for k in LIMITS if limits.get(k)]
     failing = [k for k in LIMITS if checks[k]["pass"] is False]
-    status = "fail" if failing else ("pass" if given else "incomplete")
+    unchecked = [k for k in REQUIRED_LIMITS if limits.get(k) is None]
+    status = "fail" if failing else ("incomplete" if unchecked else "pass")
     return {
         "torque": {"peak": tq_peak, "peak_at": tq_at, "rms": values["continuous_torque"]},
         "speed": {"peak": sp_peak, "peak_at": sp_at, "rms": ld.rms(t, speed)},
@@ -55,8 +59,9 @@ def size_motor(t: np.ndarray, torque: np.ndarray, speed: np.ndarray, power: np.n
         "samples_outside_envelope": int(outside.sum()),
         "required": dict(values),
         "status": status,
-        "reasons": ([f"{k} exceeded" for k in failing] if failing else
-                    ([] if given else ["no limits given"])),
+        "reasons": ([f"{k} exceeded" for k in failing]
+                    + [f"{k} not checked: no limit given" for k in unchecked]),
+        "missing": unchecked,
         "warnings": ([f"{int(outside.sum())} sample(s) outside the torque-speed envelope"]
                      if outside.any() else []),
     }

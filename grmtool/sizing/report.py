@@ -91,6 +91,7 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
         tang = results.tangential[name]
         r = size_pair(geo, mats, st, t, tang, rot_j, rate_j, rot_k)
         r["links"] = [mech.link_names[gs.link_j[u]], mech.link_names[gs.link_k[u]]]
+        r["missing"] = _gear_missing(name, g, mats, r)
         gears[name] = r
         histories["gears"][name] = {"tangential": tang}
 
@@ -99,7 +100,8 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
     to_rad = config.angle_to_rad(spec)
     for j, jname in enumerate(mech.joint_names):
         bspec = spec.joints[jname].bearing
-        if bspec is None or (bspec.moment is None and bspec.pair is None):
+        if bspec is None or (bspec.moment is None and bspec.pair is None
+                             and getattr(bspec, "single", None) is None):
             unsized.append(jname)
             continue
         st = config.bearing_settings(spec, jname)
@@ -117,21 +119,16 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
         r = size_motor(t, results.motor_torque[aname], results.motor_speed[aname],
                        results.motor_power[aname], limits)
         r["joint"] = mech.joint_names[mech.actuator_joint[a]]
+        r["missing"] = [f"actuators.{aname}.{k}" for k in r["missing"]]
+        doubt = config.speed_doubt(aspec.max_speed)
+        if doubt:
+            r["warnings"].append(doubt)
+            warnings.append(f"actuators.{aname}.max_speed: {doubt}")
         motors[aname] = r
         histories["motors"][aname] = {"torque": results.motor_torque[aname],
                                       "speed": results.motor_speed[aname], "limits": limits}
 
-    summary = {}
-    failing = []
-    for group, parts in (("gears", gears), ("bearings", bearings), ("motors", motors)):
-        counts = {"pass": 0, "fail": 0, "incomplete": 0}
-        for pname, part in parts.items():
-            counts[part["status"]] += 1
-            if part["status"] == "fail":
-                failing.append(f"{group}.{pname}")
-        summary[group] = counts
-    summary["failing"] = failing
-    summary["status"] = "fail" if failing else "pass"
+    status, parts, summary, incomplete = verdict(gears, bearings, motors, unsized)
     data = {
         "grmtool": {"kind": "report", "version": VERSION},
         "mechanism": mech.name,
@@ -143,6 +140,9 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
                                              if duration > 0 else None)},
         "settings": {k: {"value": getattr(sizing, k), "source": src[k]}
                      for k in type(sizing).model_fields},
+        "status": status,
+        "parts": parts,
+        "incomplete": incomplete,
         "summary": summary,
         "warnings": warnings,
         "gears": gears,
@@ -151,6 +151,77 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
         "not_sized": {"bearings": unsized},
     }
     return Report(data=clean(data), histories=histories)
+
+
+def _gear_missing(name: str, g, mats, part: dict) -> list[str]:
+    """The keys a gear pair lacks to be checked (empty when it was rated in full)."""
+    out = []
+    if g.face_width is None:
+        out.append(f"gears.{name}.face_width")
+    if g.material is None:
+        out.append(f"gears.{name}.material")
+    else:
+        for side, mat in enumerate(mats):
+            if mat is not None and mat.contact_allowable is None:
+                key = "material" if side == 0 or g.material_k is None else "material_k"
+                out.append(f"gears.{name}.{key}.contact_allowable")
+    return list(dict.fromkeys(out))
+
+
+def verdict(gears: dict, bearings: dict, motors: dict, unsized: list[str]):
+    """The report's status from its parts' (the one rule, docs/sizing.md "Status"):
+    ``fail`` if any part fails; else ``incomplete`` if any part was not checked in full
+    (a gear without face width, material or contact rating, a joint without a bearing
+    arrangement, a motor without its peak torque, continuous torque or speed limit);
+    ``pass`` only when every gear, bearing and motor was checked and passes.
+
+    Returns (status, {part: status}, summary counts, [{part, missing, reasons}])."""
+    parts: dict[str, str] = {}
+    summary: dict = {}
+    failing, incomplete = [], []
+    for group, items in (("gears", gears), ("bearings", bearings), ("motors", motors)):
+        counts = {"pass": 0, "fail": 0, "incomplete": 0}
+        for pname, part in items.items():
+            key = f"{group}.{pname}"
+            counts[part["status"]] += 1
+            parts[key] = part["status"]
+            if part["status"] == "fail":
+                failing.append(key)
+            elif part["status"] == "incomplete":
+                incomplete.append({"part": key, "missing": list(part.get("missing", [])),
+                                   "reasons": list(part.get("reasons", []))})
+        if group == "bearings":
+            for jname in unsized:
+                key = f"bearings.{jname}"
+                counts["incomplete"] += 1
+                parts[key] = "incomplete"
+                incomplete.append({"part": key, "missing": [f"joints.{jname}.bearing"],
+                                   "reasons": ["no bearing arrangement given (bearing: moment,"
+                                               " pair or single)"]})
+        summary[group] = counts
+    status = "fail" if failing else ("incomplete" if incomplete else "pass")
+    summary["failing"] = failing
+    summary["incomplete"] = [x["part"] for x in incomplete]
+    summary["status"] = status
+    return status, parts, summary, incomplete
+
+
+#: ``grmtool report``'s exit code per status (docs/cli.md); bad input is 2.
+EXIT_CODES = {"pass": 0, "fail": 1, "incomplete": 3}
+
+
+def status_line(data: dict) -> str:
+    """The verdict in one line: the status, what fails, what was not checked and why."""
+    out = data["status"]
+    fail = data["summary"]["failing"]
+    if fail:
+        out += f" — failing: {', '.join(fail)}"
+    inc = data.get("incomplete") or []
+    if inc:
+        out += (" — not checked: " + "; ".join(
+            f"{x['part']} (lacks {', '.join(x['missing'])})" if x["missing"] else x["part"]
+            for x in inc))
+    return out
 
 
 def clean(x):

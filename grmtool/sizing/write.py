@@ -58,8 +58,14 @@ def markdown(report: Report, plots: list[str]) -> str:
     lines = [f"# Sizing report: {d['mechanism']}", ""]
     counts = "; ".join(f"{g}: " + ", ".join(f"{v} {k}" for k, v in s[g].items() if v)
                        for g in ("gears", "bearings", "motors"))
-    lines += [f"Status: **{s['status']}** ({counts or 'nothing to size'})"
+    lines += [f"Status: **{d['status']}** ({counts or 'nothing to size'})"
               + (f"; failing: {', '.join(s['failing'])}" if s["failing"] else ""), ""]
+    if d.get("incomplete"):
+        lines += ["Not checked (the report passes only when every part was checked):", ""]
+        lines += [f"- {x['part']}: " + "; ".join(x["reasons"])
+                  + (f" (lacks `{'`, `'.join(x['missing'])}`)" if x["missing"] else "")
+                  for x in d["incomplete"]]
+        lines.append("")
     lines += ["## Inputs", ""]
     for k, v in d["inputs"].items():
         lines.append(f"- {k}: `{v}`")

@@ -36,6 +36,9 @@ class Metric:
     worst: Literal["max", "min"] = "max"
     unit: str = ""
     doc: str = ""
+    #: NaN means "not applicable / not rated" (an empty cell, never an error of the
+    #: variant); other metrics' non-finite values make the variant an ``error``.
+    nullable: bool = False
 
 
 METRICS: dict[str, Metric] = {}
@@ -117,19 +120,22 @@ SIZING_MARGINS = ("lewis", "bending", "contact")
 
 
 def _sizing_columns(m: Mechanism) -> list[str]:
-    return ["sizing.pass"] + [f"sizing.{g}.{k}" for g in m.gears.names for k in SIZING_MARGINS]
+    return ["sizing.pass", "sizing.checked"] + [f"sizing.{g}.{k}" for g in m.gears.names
+                                                for k in SIZING_MARGINS]
 
 
 def _sizing_compute(r: Results) -> dict[str, float]:
-    """The sizing report of this variant (grmtool.sizing): 1 if every gear, bearing and
-    motor passes, else 0; per gear pair its safety margins (Lewis, AGMA bending and
-    contact; NaN where not rated)."""
+    """The sizing report of this variant (grmtool.sizing): ``sizing.pass`` 1 when its
+    status is ``pass`` (every gear, bearing and motor checked and passing), else 0;
+    ``sizing.checked`` 1 when no part lacks the data to be checked; per gear
+    pair its safety margins (Lewis, AGMA bending and contact; NaN where not rated)."""
     from ..sizing.report import build_report
     spec = r.mechanism.spec
     if spec is None:
         raise ValueError("the sizing metric needs the mechanism's spec")
     data = build_report(spec, r).data
-    out = {"sizing.pass": 1.0 if data["summary"]["status"] == "pass" else 0.0}
+    out = {"sizing.pass": 1.0 if data["status"] == "pass" else 0.0,
+           "sizing.checked": 0.0 if data["incomplete"] else 1.0}
     for g in r.mechanism.gears.names:
         margins = data["gears"].get(g, {}).get("margins") or {}
         for k in SIZING_MARGINS:
@@ -139,12 +145,20 @@ def _sizing_compute(r: Results) -> dict[str, float]:
 
 
 register_metric(Metric("sizing", columns=_sizing_columns, compute=_sizing_compute,
-                       worst="min", doc="the sizing report: sizing.pass (1/0) and each gear"
-                       " pair's safety margins (lewis, bending, contact)"))
+                       worst="min", nullable=True,
+                       doc="the sizing report: sizing.pass (1/0), sizing.checked (1/0) and"
+                       " each gear pair's safety margins (lewis, bending, contact; empty"
+                       " where not rated)"))
 
 
 def accumulate(acc: dict[str, float], metric: Metric, values: dict[str, float]) -> None:
     """Fold one trajectory's ``values`` of ``metric`` into ``acc``, keeping the worst."""
     pick = max if metric.worst == "max" else min
     for col, v in values.items():
-        acc[col] = float(v) if col not in acc else pick(acc[col], float(v))
+        v = float(v)
+        if col not in acc:
+            acc[col] = v
+        elif v != v or acc[col] != acc[col]:     # not rated over one trajectory: not rated
+            acc[col] = float("nan")
+        else:
+            acc[col] = pick(acc[col], v)

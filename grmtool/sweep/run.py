@@ -64,6 +64,7 @@ def evaluate_variant(ctx: Context, variant: Variant) -> dict:
     tic = time.perf_counter()
     row = {"variant": variant.id, **variant.values}
     metrics: dict[str, float] = {}
+    nullable: set[str] = set()
     status, error = "ok", None
     try:
         if variant.error is not None:
@@ -74,9 +75,13 @@ def evaluate_variant(ctx: Context, variant: Variant) -> dict:
         for _, traj in ctx.trajectories:
             res = analyze(mech, traj, method=ctx.method, engine=_variant_engine(ctx.engine))
             for metric in _metrics(ctx.metrics):
-                accumulate(metrics, metric, metric.compute(res))
+                values = metric.compute(res)
+                if metric.nullable:
+                    nullable.update(values)
+                accumulate(metrics, metric, values)
         missing = [c for c in ctx.metric_columns if c not in metrics]
-        bad = [c for c in ctx.metric_columns if c in metrics and not math.isfinite(metrics[c])]
+        bad = [c for c in ctx.metric_columns if c in metrics and not math.isfinite(metrics[c])
+               and not (c in nullable and metrics[c] != metrics[c])]
         if missing:
             raise RuntimeError(f"the metrics gave no value for {', '.join(missing[:3])}")
         if bad:
@@ -87,7 +92,8 @@ def evaluate_variant(ctx: Context, variant: Variant) -> dict:
         status, error = "error", f"{type(exc).__name__}: {exc}"
     ok = status == "ok"
     for c in ctx.metric_columns:
-        row[c] = metrics[c] if ok else None
+        v = metrics.get(c) if ok else None
+        row[c] = None if v is None or v != v else v       # NaN (not rated): an empty cell
     row.update(status=status, error=error, seconds=time.perf_counter() - tic)
     return row
 

@@ -33,7 +33,8 @@ joints:
   turn:  {parent: base, child: table,  dh: {a: 0, alpha: 0, d: 0, theta: 0},
           bearing: {offset: -0.04, pair: [{type: deep-groove, at: -0.02, C: 5000, C0: 3000, f0: 14, locating: true},
                                           {type: deep-groove, at: 0.02, C: 5000, C0: 3000, f0: 14}]}}
-  motor: {parent: base, child: pinion, dh: {a: 0.1, alpha: 0, d: -0.04, theta: -90}}
+  motor: {parent: base, child: pinion, dh: {a: 0.1, alpha: 0, d: -0.04, theta: -90},
+          bearing: {moment: {type: four-point-contact, pitch_diameter: 0.03, C: 8000, C0: 8000}}}
 gears:
   g: {links: [pinion, table], teeth: [20, 80], carrier: base, contact: [0, -0.08, -0.04], pressure_angle: 20,
       module: 0.002, face_width: 0.02, material: {preset: through-hardened, hardness: 300}}
@@ -137,7 +138,9 @@ def test_end_to_end_textbook_numbers(tmp_path, rotary):
     assert m["speed"]["peak"] == pytest.approx(2.0, rel=1e-9)
     assert m["power"]["peak"] == pytest.approx(40.0, rel=1e-9)
     assert m["status"] == "pass" and d["summary"]["status"] == "pass"
-    assert d["not_sized"]["bearings"] == ["motor"]
+    assert d["not_sized"]["bearings"] == [] and d["status"] == "pass"
+    assert d["parts"] == {"gears.g": "pass", "bearings.turn": "pass", "bearings.motor": "pass",
+                          "motors.M1": "pass"}
     # the analysis is in the folder too, with every joint's angle
     files = listing(out)
     for f in ("actuators.csv", "gears.csv", "bearings.csv", "checks.csv", "joints.csv",
@@ -182,17 +185,29 @@ def test_results_form_reuses_an_analysis_folder(tmp_path, rotary):
 
 
 def test_shipped_sized_example(tmp_path, reach):
-    """mechanisms/paper-3dof-sized.yaml: every part has what it needs to be rated."""
+    """mechanisms/paper-3dof-sized.yaml: every part is rated, but its plastic wrist bevels
+    on bending only: the report is written, and says `incomplete` (exit 3) naming the key
+    each of them lacks."""
     out = tmp_path / "rep"
-    r = ok("report", SIZED, reach, "--out", out, "--no-plots")
+    r = run("report", SIZED, reach, "--out", out, "--no-plots")
+    assert r.exit_code == 3, (r.stdout, r.stderr)
     d = json.loads((out / "report.json").read_text())
     assert set(d["gears"]) == {"g41", "g52", "g67", "g73"}
     assert set(d["bearings"]) == {"waist", "shoulder", "elbow", "j4", "j5", "j6", "j7"}
     assert set(d["motors"]) == {"M1", "M2", "M3"}
-    assert all(p["status"] in ("pass", "fail") for g in ("gears", "bearings", "motors")
-               for p in d[g].values())
-    assert d["summary"]["status"] == "pass", d["summary"]
-    assert "sizing: pass" in r.stdout
+    assert d["summary"]["failing"] == [] and d["status"] == d["summary"]["status"] == "incomplete"
+    assert d["incomplete"] == [
+        {"part": f"gears.{g}", "missing": [f"gears.{g}.material.contact_allowable"],
+         "reasons": ["neither material has a contact rating (contact_allowable): the flanks"
+                     " (pitting) are not checked"]} for g in ("g67", "g73")]
+    assert [k for k, v in d["parts"].items() if v != "pass"] == ["gears.g67", "gears.g73"]
+    assert ("sizing: incomplete — not checked: gears.g67 (lacks"
+            " gears.g67.material.contact_allowable); gears.g73 (lacks"
+            " gears.g73.material.contact_allowable)") in " ".join(r.stdout.split())
+    md = (out / "report.md").read_text()
+    assert "Status: **incomplete** (gears: 2 pass, 2 incomplete; bearings: 7 pass; motors: 3 pass)" in md
+    assert ("- gears.g67: neither material has a contact rating (contact_allowable): the flanks"
+            " (pitting) are not checked (lacks `gears.g67.material.contact_allowable`)") in md
 
 
 def test_plots_written_and_linked(tmp_path, rotary):
@@ -202,7 +217,8 @@ def test_plots_written_and_linked(tmp_path, rotary):
     ok("report", rotary[0], "--results", out)
     d = json.loads((out / "report.json").read_text())
     pngs = [f for f in listing(out) if f.startswith("report_") and f.endswith(".png")]
-    assert sorted(pngs) == ["report_bearing_turn.png", "report_gear_g.png", "report_motor_M1.png"]
+    assert sorted(pngs) == ["report_bearing_motor.png", "report_bearing_turn.png",
+                            "report_gear_g.png", "report_motor_M1.png"]
     assert sorted(d["plots"]) == sorted(pngs)
     md = (out / "report.md").read_text()
     for f in pngs:
@@ -214,12 +230,60 @@ def test_mechanism_without_sizing_keys(tmp_path, reach):
     """paper-3dof has no sizing keys: the report still reduces the loads; gears and motors
     are incomplete, no bearing is sized."""
     out = tmp_path / "rep"
-    ok("report", PAPER, reach, "--out", out, "--no-plots")
+    r = run("report", PAPER, reach, "--out", out, "--no-plots")
+    assert r.exit_code == 3, (r.stdout, r.stderr)
     d = json.loads((out / "report.json").read_text())
+    assert d["status"] == "incomplete" and len(d["incomplete"]) == 4 + 7 + 3
+    assert {"part": "gears.g41", "missing": ["gears.g41.face_width", "gears.g41.material"],
+            "reasons": ["no material given: stresses only, no allowables",
+                        "no face_width given: required sizes only"]} in d["incomplete"]
+    assert {"part": "bearings.waist", "missing": ["joints.waist.bearing"],
+            "reasons": ["no bearing arrangement given (bearing: moment, pair or single)"]} \
+        in d["incomplete"]
+    assert {"part": "motors.M1", "missing": ["actuators.M1.peak_torque",
+                                             "actuators.M1.continuous_torque",
+                                             "actuators.M1.max_speed"],
+            "reasons": [f"{k} not checked: no limit given" for k in
+                        ("peak_torque", "continuous_torque", "max_speed")]} in d["incomplete"]
+    assert "sizing: incomplete — not checked: gears.g41 (lacks gears.g41.face_width," \
+        " gears.g41.material)" in " ".join(r.stdout.split())
+    assert "Status: **incomplete**" in (out / "report.md").read_text()
     assert all(g["status"] == "incomplete" for g in d["gears"].values())
     assert all(m["status"] == "incomplete" for m in d["motors"].values())
     assert d["bearings"] == {} and len(d["not_sized"]["bearings"]) == 7
     assert d["gears"]["g41"]["loads"]["tangential"]["peak"] > 0
+
+
+def test_exit_codes_pass_fail_incomplete(tmp_path, rotary):
+    """0 when every part is checked and passes, 1 when one fails, 3 when one lacks its
+    data (the report is written in all three); a doubted motor speed is said out loud."""
+    mech, traj = rotary
+    out = tmp_path / "a"
+    assert run("report", mech, traj, "--out", out, "--no-plots").exit_code == 0
+    failing = _mutated(tmp_path, "continuous_torque: 22", "continuous_torque: 15")
+    r = run("report", failing, traj, "--out", tmp_path / "b", "--no-plots")
+    assert r.exit_code == 1, (r.stdout, r.stderr)
+    d = json.loads((tmp_path / "b" / "report.json").read_text())
+    assert d["status"] == "fail" and d["summary"]["failing"] == ["motors.M1"]
+    assert "sizing: fail — failing: motors.M1" in r.stdout
+    assert "Status: **fail**" in (tmp_path / "b" / "report.md").read_text()
+    partial = _mutated(tmp_path, "continuous_torque: 22, ", "")
+    r = run("report", partial, traj, "--out", tmp_path / "c", "--no-plots")
+    assert r.exit_code == 3, (r.stdout, r.stderr)
+    d = json.loads((tmp_path / "c" / "report.json").read_text())
+    assert d["incomplete"] == [{"part": "motors.M1", "missing": ["actuators.M1.continuous_torque"],
+                                "reasons": ["continuous_torque not checked: no limit given"]}]
+    assert "sizing: incomplete — not checked: motors.M1 (lacks actuators.M1.continuous_torque)" \
+        in " ".join(r.stdout.split())
+    rpm = _mutated(tmp_path, "max_speed: 5,", "max_speed: 3000,")
+    r = run("report", rpm, traj, "--out", tmp_path / "d", "--no-plots")
+    assert r.exit_code == 0, (r.stdout, r.stderr)
+    d = json.loads((tmp_path / "d" / "report.json").read_text())
+    msg = ("3000 rad/s (28648 rpm) is faster than a robot motor turns (above 2000 rad/s = 19099"
+           " rpm): was it given in rpm? max_speed is in rad/s (3000 rpm = 314.2 rad/s)")
+    assert d["motors"]["M1"]["warnings"] == [msg]
+    assert f"actuators.M1.max_speed: {msg}" in d["warnings"]
+    assert msg in " ".join(r.stdout.split())
 
 
 # ------------------------------------------------------------------ bad input: exit 2

@@ -22,8 +22,57 @@ def test_sizing_metric_matches_the_report():
     values = metric.compute(r)
     assert sorted(values) == sorted(metric.columns(mech))
     data = build_report(mech.spec, r).data
-    assert values["sizing.pass"] == (1.0 if data["summary"]["status"] == "pass" else 0.0)
-    assert values["sizing.pass"] == 1.0          # the shipped sized example passes
+    assert values["sizing.pass"] == (1.0 if data["status"] == "pass" else 0.0)
+    # the shipped sized example rates its plastic wrist bevels on bending only: incomplete
+    assert data["status"] == "incomplete"
+    assert values["sizing.pass"] == 0.0 and values["sizing.checked"] == 0.0
+    assert np.isnan(values["sizing.g67.contact"]) and np.isnan(values["sizing.g73.contact"])
     assert np.isclose(values["sizing.g41.bending"], data["gears"]["g41"]["margins"]["bending"])
     assert metric.worst == "min"
     assert "sizing" not in DEFAULT_METRICS        # opt-in: it costs a report per variant
+
+
+SIZED_SWEEP = """\
+name: sized
+mechanism: {mech}
+trajectories: [reach.csv]
+parameters:
+  - {path: gears.g41.face_width, name: b41, values: [0.004, 0.02]}
+  - {path: gears.g67.material, name: g67_contact, values: [{preset: pom}, {preset: pom, contact_allowable: 6.0e7}]}
+  - {path: gears.g73.material, values: [{preset: nylon, contact_allowable: 5.0e7}]}
+samples: {method: grid}
+metrics: [peak_torque, sizing]
+constraints: ["col('sizing.pass') == 1"]
+"""
+
+
+def test_sizing_metric_through_the_sweep(tmp_path):
+    """`grmtool sweep` with metrics [peak_torque, sizing] on the shipped sized example:
+    no variant is an error (an unrated margin is an empty cell, not a non-finite metric);
+    sizing.pass is 1 only when every part was checked and passes."""
+    import sys
+    sys.path.insert(0, str(Path(__file__).parent))
+    from sweep_helpers import ok
+    from grmtool.sweep.table import read_table
+    lines = (ROOT / "mechanisms" / "paper-3dof-reach.csv").read_text().splitlines()
+    (tmp_path / "reach.csv").write_text("\n".join(lines[:301]) + "\n")
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(SIZED_SWEEP.replace("{mech}", (ROOT / "mechanisms" /
+                                                   "paper-3dof-sized.yaml").as_posix()))
+    out = tmp_path / "out"
+    r = ok("sweep", sweep, "--out", out, "--workers", "0", "--engine", "numpy",
+           "--format", "csv")
+    assert "4 of 4 variants: 4 ok, 0 invalid, 0 error" in r.stdout, r.stdout
+    rows = {(row["b41"], row["g67_contact"] is not None and "contact_allowable" in str(row["g67_contact"])): row
+            for row in read_table(out)}
+    assert all(row["status"] == "ok" and row["error"] is None for row in rows.values())
+    # g67 in POM without a contact rating: its contact margin is empty, the report incomplete
+    for b in (0.004, 0.02):
+        row = rows[(b, False)]
+        assert row["sizing.g67.contact"] is None and row["sizing.g67.bending"] > 0
+        assert row["sizing.pass"] == 0.0 and row["sizing.checked"] == 0.0
+        assert row["feasible"] is False
+    # rated: a 4 mm g41 fails on contact (checked, not passing), 20 mm passes
+    thin, wide = rows[(0.004, True)], rows[(0.02, True)]
+    assert thin["sizing.g41.contact"] < 1 and thin["sizing.pass"] == 0.0 and thin["sizing.checked"] == 1.0
+    assert wide["sizing.g67.contact"] > 0 and wide["sizing.pass"] == 1.0 and wide["feasible"] is True
