@@ -120,3 +120,73 @@ def speed_doubt(max_speed: float | None) -> str | None:
 
 def angle_to_rad(spec: MechanismSpec) -> float:
     return math.pi / 180.0 if spec.angle_unit == "deg" else 1.0
+
+
+#: A given module may differ from the one the geometry implies by this much (relative)
+#: before it is an error (1 %-5 % is a warning in the report).
+MODULE_TOLERANCE = 0.05
+#: A face width above this many modules is an error (3-5 circular pitches, about 9-16
+#: modules, is usual; 10 outer modules is the bevel limit).
+MAX_FACE_WIDTH_MODULES = 50.0
+
+
+def _factor_hint(factor: float, what: str, value: float) -> str:
+    """The likely unit slip behind a factor between a given and an implied value."""
+    for f, hint in ((1000.0, f"the {what} looks like it is in mm: lengths in this file are"
+                             f" in m ({value:g} mm is {value / 1000.0:g} m)"),
+                    (1e-3, "the geometry (dh, contact) looks like it is in mm while the"
+                           f" {what} is in m"),
+                    (180.0 / math.pi, "a factor of 57.3 = 180/π: an angle in degrees read as"
+                                      " radians (check angle_unit and the dh angles) moves the"
+                                      " contact point, and so the pitch radius"),
+                    (math.pi / 180.0, "a factor of 1/57.3 = π/180: an angle in radians read as"
+                                      " degrees (check angle_unit and the dh angles) moves the"
+                                      " contact point, and so the pitch radius")):
+        if abs(math.log(factor / f)) < math.log(1.25):
+            return "; " + hint
+    return ""
+
+
+def check_gears(spec: MechanismSpec, mech, lines: LineMap | None = None,
+                file: str | None = None) -> None:
+    """A given ``module`` that disagrees with the pitch radius and teeth by more than
+    :data:`MODULE_TOLERANCE`, or a ``face_width`` above :data:`MAX_FACE_WIDTH_MODULES`
+    modules, is an error naming the key (and mm or degrees when the factor says so).
+
+    A bevel pair's module is its outer module: the mean module the model gives times
+    (R_m + b/2)/R_m, or without a face width anything from 1 to 1.2 times the mean."""
+    gs = mech.gears
+    for u, name in enumerate(gs.names):
+        g = spec.gears[name]
+        if g.module is None and g.face_width is None:
+            continue
+        z = int(gs.teeth[u, 0])
+        r = float(gs.radius_j[u])
+        m_mean = 2.0 * r / z
+        bevel = gs.kind[u] == "bevel"
+        if bevel:
+            r_m = r / math.sin(float(gs.cone_j[u]))
+            lo = hi = m_mean * (1.0 + g.face_width / (2.0 * r_m)) if g.face_width else None
+            if lo is None:
+                lo, hi = m_mean, 1.2 * m_mean
+        else:
+            lo = hi = m_mean
+        if g.module is not None:
+            factor = g.module / (lo if g.module < lo else hi)
+            if abs(factor - 1.0) > MODULE_TOLERANCE:
+                implied = (f"{lo:.4g} m" if lo == hi else f"{lo:.4g}-{hi:.4g} m")
+                raise _fail(lines, file, ("gears", name, "module"),
+                            f"{g.module:g} m differs from the {'outer module ' if bevel else ''}"
+                            f"{implied} that the pitch radius {r:.4g} m and {z} teeth give"
+                            f" (factor {factor:.4g}){_factor_hint(factor, 'module', g.module)}")
+        if g.face_width is not None:
+            m = g.module if g.module is not None else m_mean
+            ratio = g.face_width / m
+            if ratio > MAX_FACE_WIDTH_MODULES:
+                hint = (f"; the face width looks like it is in mm: lengths in this file are in"
+                        f" m ({g.face_width:g} mm is {g.face_width / 1000.0:g} m)"
+                        if ratio > 1000.0 else "")
+                raise _fail(lines, file, ("gears", name, "face_width"),
+                            f"{g.face_width:g} m is {ratio:.4g} modules ({m:.4g} m); a face"
+                            f" width is at most {MAX_FACE_WIDTH_MODULES:g} modules (3-5"
+                            f" circular pitches, 9-16 modules, is usual){hint}")

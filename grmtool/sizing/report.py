@@ -55,6 +55,7 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
     sizing keys); ``lines``/``file`` locate errors; ``inputs`` is echoed into the report."""
     config.check(spec, lines, file)
     mech = results.mechanism
+    config.check_gears(spec, mech, lines, file)
     if results.joint_angle is None:
         raise ValueError("the Results carry no joint angles (needed to count load cycles)")
     t = results.t

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import GrmError
+from ..fingerprint import analysis_fingerprint, check_fresh
 from . import config
 from .report import Report, build_report
 from .write import write_report
@@ -46,22 +47,38 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     mech = compile_mechanism(spec, lines, str(mechanism))
     inputs = {"mechanism": str(mechanism)}
     config.check(spec, lines, str(mechanism))     # before a long run, not after it
+    config.check_gears(spec, mech, lines, str(mechanism))
     if trajectory is not None:
         res = runner(lambda cb: _analyze(mech, trajectory, angle_unit, space, cb), 0,
                      "analysing")
         inputs.update({"trajectory": str(trajectory), "space": space, "angle_unit": angle_unit})
         rep = build_report(spec, res, lines=lines, file=str(mechanism), inputs=inputs)
         write_report(rep, target, plots=plots, force=force, analysis=res,
-                     analysis_extra={"inputs": dict(inputs)})
+                     analysis_extra={"inputs": dict(inputs),
+                                     "fingerprint": analysis_fingerprint(spec, trajectory)})
     else:
+        summary = _summary(Path(results))
+        stale = (check_fresh(Path(results), summary, spec, str(mechanism))
+                 if "grmtool" in summary else [])           # else read_analysis says why
         res = read_analysis(Path(results), mech)
         inputs["results"] = str(results)
         rep = build_report(spec, res, lines=lines, file=str(mechanism), inputs=inputs)
+        rep.data["warnings"].extend(stale)
         if in_place:
             write_report(rep, target, plots=plots, force=True, keep_from=Path(results))
         else:
             write_report(rep, target, plots=plots, force=force)
     return ReportRun(rep, target)
+
+
+def _summary(folder: Path) -> dict:
+    """summary.json of an analysis folder ({} when unreadable: read_analysis says why)."""
+    import json
+    try:
+        data = json.loads((folder / "summary.json").read_text())
+    except (OSError, ValueError):
+        return {}
+    return data if isinstance(data, dict) else {}
 
 
 def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None):

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+import grmtool
 from grmtool.cli.app import app
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -286,6 +287,66 @@ def test_exit_codes_pass_fail_incomplete(tmp_path, rotary):
     assert msg in " ".join(r.stdout.split())
 
 
+def test_stale_results_are_refused(tmp_path, rotary):
+    """`report --results DIR` refuses (exit 2, naming both files) a mechanism or trajectory
+    that differs in any number from what DIR's summary.json records; formatting, comments
+    and the description do not count; an older folder without fingerprint is reported on
+    with a warning."""
+    mech, traj = rotary
+    ana = tmp_path / "ana"
+    ok("analyze", mech, traj, "--out", ana, "--no-plots")
+    fp = json.loads((ana / "summary.json").read_text())["fingerprint"]
+    assert set(fp) == {"mechanism", "trajectory", "trajectory_file", "grmtool"}
+    assert fp["trajectory_file"] == str(traj.resolve()) and fp["grmtool"] == grmtool.__version__
+    assert fp["mechanism"].startswith("sha256:") and len(fp["mechanism"]) == 7 + 64
+    # the same numbers written differently: accepted
+    same = tmp_path / "same.yaml"
+    same.write_text("# reformatted\n" + ROTARY.replace("mass: 2.0,", "mass: 2,   ")
+                    .replace("a turntable on", "a rotary table on"))
+    ok("report", same, "--results", ana, "--no-plots", "--out", tmp_path / "r1")
+    # a mass ten times larger: refused, nothing written
+    heavy = _mutated(tmp_path, "mass: 2.0,", "mass: 20.0,")
+    line = error_line(run("report", heavy, "--results", ana, "--no-plots", "--out", tmp_path / "r2"))
+    assert line == (f"error: {heavy}: differs from the mechanism the analysis in {ana} was"
+                    f" computed from (a number or name is not what {ana}/summary.json"
+                    " records): re-run grmtool analyze, or give the trajectory instead of"
+                    " --results")
+    assert not (tmp_path / "r2").exists()
+    # the trajectory changed after the analysis: refused
+    text = traj.read_text().splitlines()
+    text[5] = text[5].replace("0.5", "0.6", 1)
+    traj.write_text("\n".join(text) + "\n")
+    line = error_line(run("report", mech, "--results", ana, "--no-plots", "--out", tmp_path / "r3"))
+    assert line == (f"error: {traj.resolve()}: has changed since the analysis in {ana} was"
+                    f" computed from it ({ana}/summary.json records another content): re-run"
+                    " grmtool analyze, or give the trajectory instead of --results")
+    # gone: reported on, with a warning that says it is not checked
+    traj.unlink()
+    ok("report", mech, "--results", ana, "--no-plots", "--out", tmp_path / "r4")
+    d = json.loads((tmp_path / "r4" / "report.json").read_text())
+    assert (f"the trajectory {traj.resolve()} the analysis in {ana} was computed from is gone:"
+            " whether it changed is not checked") in d["warnings"]
+    # an older folder (no fingerprint): a warning
+    summary = json.loads((ana / "summary.json").read_text())
+    del summary["fingerprint"]
+    (ana / "summary.json").write_text(json.dumps(summary))
+    ok("report", mech, "--results", ana, "--no-plots", "--out", tmp_path / "r5")
+    d = json.loads((tmp_path / "r5" / "report.json").read_text())
+    assert (f"{ana}/summary.json records no fingerprint of its inputs (written by an older"
+            " grmtool): whether it was computed from this mechanism is not checked") in d["warnings"]
+
+
+def test_report_with_trajectory_records_the_fingerprint(tmp_path, rotary):
+    mech, traj = rotary
+    out = tmp_path / "out"
+    ok("report", mech, traj, "--out", out, "--no-plots")
+    fp = json.loads((out / "summary.json").read_text())["fingerprint"]
+    from grmtool.fingerprint import file_fingerprint, mechanism_fingerprint
+    assert fp["trajectory"] == file_fingerprint(traj)
+    assert fp["mechanism"] == mechanism_fingerprint(grmtool.load_mechanism(mech).spec)
+    ok("report", mech, "--results", out, "--no-plots")
+
+
 # ------------------------------------------------------------------ bad input: exit 2
 def _mutated(tmp_path, old: str, new: str) -> Path:
     assert ROTARY.count(old) == 1, old
@@ -310,6 +371,54 @@ BAD_SIZING = {
     "negative-limit": ("peak_torque: 25", "peak_torque: -25", ["actuators.M1.peak_torque"]),
     "quality-range": ("face_width: 0.02,", "face_width: 0.02, quality: 14,", ["gears.g.quality"]),
 }
+
+
+GEOMETRY = "that the pitch radius 0.02 m and 20 teeth give"
+BAD_GEOMETRY = {
+    # a given module or face width the geometry does not bear out: the whole message
+    "module-in-mm": ("module: 0.002", "module: 2",
+                     f"gears.g.module: 2 m differs from the 0.002 m {GEOMETRY} (factor 1000);"
+                     " the module looks like it is in mm: lengths in this file are in m"
+                     " (2 mm is 0.002 m)"),
+    "module-off": ("module: 0.002", "module: 0.0022",
+                   f"gears.g.module: 0.0022 m differs from the 0.002 m {GEOMETRY} (factor 1.1)"),
+    "module-degrees": ("module: 0.002", "module: 0.1146",
+                       f"gears.g.module: 0.1146 m differs from the 0.002 m {GEOMETRY} (factor"
+                       " 57.3); a factor of 57.3 = 180/π: an angle in degrees read as radians"
+                       " (check angle_unit and the dh angles) moves the contact point, and so"
+                       " the pitch radius"),
+    "geometry-in-mm": ("module: 0.002", "module: 0.000002",
+                       f"gears.g.module: 2e-06 m differs from the 0.002 m {GEOMETRY} (factor"
+                       " 0.001); the geometry (dh, contact) looks like it is in mm while the"
+                       " module is in m"),
+    "face-width-in-mm": ("face_width: 0.02", "face_width: 8",
+                         "gears.g.face_width: 8 m is 4000 modules (0.002 m); a face width is at"
+                         " most 50 modules (3-5 circular pitches, 9-16 modules, is usual); the"
+                         " face width looks like it is in mm: lengths in this file are in m"
+                         " (8 mm is 0.008 m)"),
+    "face-width-too-wide": ("face_width: 0.02", "face_width: 0.2",
+                            "gears.g.face_width: 0.2 m is 100 modules (0.002 m); a face width is"
+                            " at most 50 modules (3-5 circular pitches, 9-16 modules, is usual)"),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_GEOMETRY))
+def test_module_and_face_width_against_the_geometry(tmp_path, rotary, case):
+    old, new, message = BAD_GEOMETRY[case]
+    bad = _mutated(tmp_path, old, new)
+    out = tmp_path / "out"
+    line = error_line(run("report", bad, rotary[1], "--out", out, "--no-plots"))
+    assert line == f"error: {bad}:19: {message}"
+    assert not out.exists()
+
+
+def test_module_within_a_few_percent_is_a_note(tmp_path, rotary):
+    """2.5 % off: the report runs and notes it (the tooth checks use the module given)."""
+    bad = _mutated(tmp_path, "module: 0.002", "module: 0.00205")
+    out = tmp_path / "out"
+    ok("report", bad, rotary[1], "--out", out, "--no-plots")
+    d = json.loads((out / "report.json").read_text())
+    assert any("differs by +2.5%" in w for w in d["gears"]["g"]["warnings"])
 
 
 @pytest.mark.parametrize("case", list(BAD_SIZING))
@@ -341,6 +450,15 @@ def test_usage_errors(tmp_path, rotary):
     lines = REACH.read_text().splitlines()
     (tmp_path / "r.csv").write_text("\n".join(lines[:50]) + "\n")
     ok("analyze", PAPER, tmp_path / "r.csv", "--out", other, "--no-plots")
+    line = error_line(run("report", mech, "--results", other))
+    assert line == (f"error: {mech}: differs from the mechanism the analysis in {other} was"
+                    f" computed from (a number or name is not what {other}/summary.json"
+                    " records): re-run grmtool analyze, or give the trajectory instead of"
+                    " --results")
+    # a folder of an older grmtool (no fingerprint): the tables' columns still say so
+    summary = json.loads((other / "summary.json").read_text())
+    del summary["fingerprint"]
+    (other / "summary.json").write_text(json.dumps(summary))
     line = error_line(run("report", mech, "--results", other))
     assert "gears.csv" in line and "g.tangential" in line and "another mechanism" in line
     # not an analysis folder at all

@@ -1,0 +1,93 @@
+"""Fingerprints of an analysis' inputs, so that a result folder is never reused for a
+mechanism or trajectory it was not computed from (docs/formats.md, summary.json
+``fingerprint``).
+
+- mechanism: SHA-256 of the validated spec (every key after the schema's defaults and
+  conversions) serialised canonically — sorted keys, every number as a float — so that
+  formatting, comments, key order, ``2`` vs ``2.0`` and the free-text ``description`` do
+  not matter, and any number, name or choice does;
+- trajectory: SHA-256 of the file's bytes;
+- the grmtool version that wrote the folder.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+from .errors import OutputError
+
+#: Free text that changes no result.
+IGNORED_KEYS = ("description",)
+
+
+def _canonical(x):
+    if isinstance(x, dict):
+        return {str(k): _canonical(v) for k, v in sorted(x.items(), key=lambda kv: str(kv[0]))}
+    if isinstance(x, (list, tuple)):
+        return [_canonical(v) for v in x]
+    if isinstance(x, bool) or x is None or isinstance(x, str):
+        return x
+    if isinstance(x, (int, float)):
+        return float(x)
+    return str(x)
+
+
+def mechanism_fingerprint(spec) -> str:
+    """``sha256:<hex>`` of a validated :class:`~grmtool.schema.mechanism.MechanismSpec`."""
+    data = spec.model_dump(mode="json")
+    for k in IGNORED_KEYS:
+        data.pop(k, None)
+    text = json.dumps(_canonical(data), sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return "sha256:" + hashlib.sha256(text.encode()).hexdigest()
+
+
+def file_fingerprint(path: Path) -> str:
+    """``sha256:<hex>`` of a file's bytes (read in blocks)."""
+    h = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            h.update(block)
+    return "sha256:" + h.hexdigest()
+
+
+def analysis_fingerprint(spec, trajectory: Path) -> dict:
+    """The ``fingerprint`` entry of summary.json for an analysis of ``trajectory``."""
+    from . import __version__
+    return {"mechanism": mechanism_fingerprint(spec),
+            "trajectory": file_fingerprint(trajectory),
+            "trajectory_file": str(Path(trajectory).resolve()),
+            "grmtool": __version__}
+
+
+def check_fresh(folder: Path, summary: dict, spec, mechanism_file: str) -> list[str]:
+    """Refuse (:class:`OutputError`, exit 2) an analysis folder whose recorded mechanism,
+    or whose trajectory file, differs from the current ones; return the warnings of what
+    cannot be checked (a folder without fingerprint, a trajectory file that is gone, an
+    other grmtool version)."""
+    from . import __version__
+    summary_file = str(Path(folder) / "summary.json")
+    fp = summary.get("fingerprint")
+    if not isinstance(fp, dict):
+        return [f"{summary_file} records no fingerprint of its inputs (written by an older"
+                " grmtool): whether it was computed from this mechanism is not checked"]
+    if fp.get("mechanism") != mechanism_fingerprint(spec):
+        raise OutputError(f"differs from the mechanism the analysis in {folder} was computed"
+                          f" from (a number or name is not what {summary_file} records): re-run"
+                          " grmtool analyze, or give the trajectory instead of --results",
+                          file=mechanism_file)
+    warnings = []
+    traj = fp.get("trajectory_file")
+    if traj and Path(traj).is_file():
+        if file_fingerprint(Path(traj)) != fp.get("trajectory"):
+            raise OutputError(f"has changed since the analysis in {folder} was computed from it"
+                              f" ({summary_file} records another content): re-run grmtool"
+                              " analyze, or give the trajectory instead of --results",
+                              file=traj)
+    else:
+        warnings.append(f"the trajectory {traj or '(unknown)'} the analysis in {folder} was"
+                        " computed from is gone: whether it changed is not checked")
+    if fp.get("grmtool") != __version__:
+        warnings.append(f"the analysis in {folder} was written by grmtool {fp.get('grmtool')},"
+                        f" this is {__version__}")
+    return warnings
