@@ -54,8 +54,12 @@ def file_fingerprint(path: Path) -> str:
 def analysis_fingerprint(spec, trajectory: Path) -> dict:
     """The ``fingerprint`` entry of summary.json for an analysis of ``trajectory``."""
     from . import __version__
+    try:
+        content = file_fingerprint(trajectory)
+    except OSError:                 # the trajectory reader says what is wrong, next
+        content = None
     return {"mechanism": mechanism_fingerprint(spec),
-            "trajectory": file_fingerprint(trajectory),
+            "trajectory": content,
             "trajectory_file": str(Path(trajectory).resolve()),
             "grmtool": __version__}
 

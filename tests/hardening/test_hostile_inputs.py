@@ -198,6 +198,36 @@ def _cmd(*args):
     return build
 
 
+SIZED_TEXT = (PAPER.parent / "paper-3dof-sized.yaml").read_text(encoding="utf-8")
+
+
+def _sized_text(*pairs):
+    return _text("mech.yaml", mutate(SIZED_TEXT, *pairs))
+
+
+def _report_of(folder: Path, made: Path) -> list:
+    return ["report", made, good_trajectory(folder), "--out", folder / "out", "--no-plots"]
+
+
+def _analysed(folder: Path) -> Path:
+    """An analysis folder of paper-3dof over the good trajectory (written before the case
+    runs: part of its input)."""
+    ana = folder / "ana"
+    r = run("analyze", PAPER, good_trajectory(folder), "--out", ana, "--no-plots")
+    assert r.exit_code == 0, r.stderr
+    return ana
+
+
+def _stale_trajectory(folder: Path, made: Path) -> list:
+    ana = folder / "ana"
+    r = run("analyze", PAPER, made, "--out", ana, "--no-plots")
+    assert r.exit_code == 0, r.stderr
+    lines = made.read_text().splitlines()
+    lines[-1] = lines[-1].replace(",", ",1", 1)            # one number changed
+    made.write_text("\n".join(lines) + "\n")
+    return ["report", PAPER, "--results", ana, "--no-plots"]
+
+
 # ---------------------------------------------------------------- the table
 G45 = "  g45: {links: [m4, m5], teeth: [20, 40], carrier: base, contact: [-0.0666667, 0, -0.05]}"
 
@@ -299,6 +329,21 @@ CASES: list[Case] = [
     Case("gear-too-many-teeth", MECH, _mech_text(("teeth: [20, 80]", "teeth: [200000000000000000000, 80]")),
          "gears.g41.teeth[0]", "  g41:", ("200000000000000000000 teeth: a gear has at most 100000",),
          "An absurd tooth count (a typo).", "Fix the tooth count."),
+    Case("sizing-module-in-mm", MECH, _sized_text(("module: 0.002,", "module: 2,")),
+         "gears.g41.module", "module: 2,",
+         ("2 m differs from the 0.002 m that the pitch radius 0.02 m and 20 teeth give (factor"
+          " 1000); the module looks like it is in mm",),
+         "A `module` (for `grmtool report`) that is not 2r/z of the pitch radius and teeth by"
+         " more than 5 % (1-5 % is a note in the report); the factor names the slip: 1000 a"
+         " length in mm, 57.3 an angle in degrees. A bevel pair's module is its outer module.",
+         "Write the module in m, or fix the geometry it disagrees with.",
+         commands=("report",), args=_report_of),
+    Case("sizing-face-width-in-mm", MECH, _sized_text(("face_width: 0.020,", "face_width: 20,")),
+         "gears.g41.face_width", "face_width: 20,",
+         ("20 m is 1e+04 modules (0.002 m); a face width is at most 50 modules",
+          "looks like it is in mm"),
+         "A `face_width` of more than 50 modules (3-5 circular pitches is usual).",
+         "Write the face width in m.", commands=("report",), args=_report_of),
     Case("gear-carrier-moves", MECH, _mech_text(("carrier: base,   contact", "carrier: upper,  contact")),
          "gears.g41.carrier", "  g41:",
          ("the axis of 'm4' is not fixed in the carrier 'upper': joint 'shoulder' on the path"
@@ -528,6 +573,19 @@ CASES: list[Case] = [
          "`grmtool graph --png` into a folder that does not exist (or a path through a file).",
          "Create the folder, or choose another file.",
          args=lambda folder, made: ["graph", PAPER, "--png", made]),
+
+    Case("stale-mechanism", OUT, _mech_text(("mass: 4.0", "mass: 40.0")), None, None,
+         ("differs from the mechanism the analysis in", "re-run grmtool analyze"),
+         "`grmtool report --results DIR` with a mechanism file that differs in a number (or"
+         " name) from the one the analysis was computed from (summary.json records its"
+         " fingerprint; formatting, comments and the description do not count).",
+         "Re-run `grmtool analyze` (or `grmtool report MECH TRAJ --out DIR`).",
+         args=lambda folder, made: ["report", made, "--results", _analysed(folder), "--no-plots"]),
+    Case("stale-trajectory", OUT, lambda folder: good_trajectory(folder), None, None,
+         ("has changed since the analysis in", "records another content"),
+         "`grmtool report --results DIR` after the trajectory file the analysis was computed"
+         " from changed.", "Re-run `grmtool analyze` on the trajectory.",
+         args=_stale_trajectory),
 
     # ---------------------------------------------------------------- command line
     Case("unknown-method", CMD, lambda folder: None, None, None,
