@@ -101,20 +101,30 @@ class DHSpec(_Strict):
 class BearingSpec(_Strict):
     """Where the joint's bearing centre is: ``offset`` (m) along the joint axis from the
     joint frame's default origin. For ``grmtool report`` (optional): the arrangement, one
-    ``moment`` bearing or a ``pair`` of radial bearings, the target ``life_hours`` and the
-    required ``static_safety`` s0 (defaults from ``sizing``)."""
+    ``moment`` bearing, a ``pair`` of radial bearings or a ``single`` radial bearing (it
+    carries no tilting moment), the target ``life_hours`` and the required
+    ``static_safety`` s0 (defaults from ``sizing``)."""
 
     offset: Finite = 0.0
     moment: MomentBearingSpec | None = None
     pair: Annotated[list[RadialBearingSpec], Field(min_length=2, max_length=2)] | None = None
+    single: RadialBearingSpec | None = None
     life_hours: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
     static_safety: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
 
     @model_validator(mode="after")
     def _arrangement(self) -> "BearingSpec":
-        if self.moment is not None and self.pair is not None:
-            raise ValueError("give one arrangement: a moment bearing or a pair, not both")
+        if sum(x is not None for x in (self.moment, self.pair, self.single)) > 1:
+            raise ValueError("give one arrangement: a moment bearing, a pair or a single"
+                             " bearing, not two")
+        if self.single is not None and self.single.at != 0.0:
+            raise ValueError("a single bearing sits at the bearing centre: place it with"
+                             " bearing.offset, not 'at'")
         if self.pair is not None:
+            unplaced = [i for i, b in enumerate(self.pair) if "at" not in b.model_fields_set]
+            if unplaced:
+                raise ValueError("each bearing of a pair needs its axial position 'at' (m from"
+                                 f" the bearing centre); pair[{unplaced[0]}] has none")
             if sum(b.locating for b in self.pair) != 1:
                 raise ValueError("exactly one bearing of a pair is the locating one"
                                  " (locating: true); it takes the axial load")

@@ -73,32 +73,42 @@ class GearFactorsSpec(_Strict):
     surface: Positive = 1.0
 
 
+#: The catalogues' load factor f_w (THK, IKO, slewing rings: 1-1.2 smooth, 1.2-1.5 normal,
+#: 1.5-3 with shocks): the equivalent dynamic load P is multiplied by it for the life.
+LoadFactor = Annotated[float, Field(allow_inf_nan=False, ge=1, le=10)]
+
+
 class MomentBearingSpec(_Strict):
     """One moment-carrying bearing at the bearing centre: crossed roller or four-point
-    contact ball bearing, its pitch diameter (m), dynamic and static load ratings C, C0 (N)
-    and optionally its number of rolling elements (for the critical swing)."""
+    contact ball bearing, its pitch diameter (m), dynamic and static load ratings C, C0 (N),
+    optionally its number of rolling elements (for the critical swing) and the load factor
+    ``fw`` (≥ 1) that multiplies the equivalent dynamic load P for the life."""
 
     type: Literal["crossed-roller", "four-point-contact"]
     pitch_diameter: Positive
     C: Positive
     C0: Positive
     elements: Annotated[int, Field(ge=3)] | None = None
+    fw: LoadFactor = 1.0
 
 
 class RadialBearingSpec(_Strict):
     """One bearing of a pair, at ``at`` (m) along the joint axis from the bearing centre.
     ``angle``: contact angle (angular contact, 20-45 degrees; tapered roller). ``f0``:
     the deep-groove calculation factor of the catalogue (default 14). ``locating``: this
-    bearing takes the axial load (exactly one of the pair)."""
+    bearing takes the axial load (exactly one of the pair). ``fw``: the load factor (≥ 1)
+    that multiplies the equivalent dynamic load P for the life. As the ``single`` bearing of
+    a joint it sits at the bearing centre (``at`` 0, left out) and takes the axial load."""
 
     type: Literal["deep-groove", "angular-contact", "tapered-roller", "cylindrical-roller"]
-    at: Finite
+    at: Finite = 0.0
     C: Positive
     C0: Positive
     angle: Positive | None = None
     f0: Positive | None = None
     locating: bool = False
     elements: Annotated[int, Field(ge=3)] | None = None
+    fw: LoadFactor = 1.0
 
     @model_validator(mode="after")
     def _angle(self) -> "RadialBearingSpec":

@@ -180,10 +180,14 @@ def _motion(angle: np.ndarray, t: np.ndarray, elements: int | None,
 
 def _one(kind: str, c: float, c0: float, fr: np.ndarray, fa: np.ndarray, t: np.ndarray,
          w: np.ndarray, st: BearingSettings, revs_per_hour: float, *, angle=None, f0=None,
-         extra: dict | None = None) -> dict:
-    """Rate one bearing under radial/axial histories (N,)."""
+         fw: float = 1.0, extra: dict | None = None) -> dict:
+    """Rate one bearing under radial/axial histories (N,). ``fw``: the catalogue load
+    factor, P = f_w (X F_r + Y F_a) for the life (the static check uses P0 as it is)."""
     p_exp = life_exponent(kind)
     p, rule = dynamic_load(kind, fr, fa, c0=c0, angle=angle, f0=f0)
+    if fw != 1.0:
+        p = fw * p
+        rule = f"f_w = {fw:g} times ({rule})"
     p0, rule0 = static_load(kind, fr, fa, angle=angle)
     p_mean = mean_load(p, w, p_exp)
     p_peak, p_at = ld.peak(t, p)
@@ -193,7 +197,7 @@ def _one(kind: str, c: float, c0: float, fr: np.ndarray, fa: np.ndarray, t: np.n
     l10h = l10 * 1e6 / revs_per_hour if rotating else math.inf
     s0 = c0 / p0_max if p0_max > 0 else math.inf
     l_req = st.life_hours * revs_per_hour / 1e6
-    out = {"type": kind, "C": c, "C0": c0, "exponent": p_exp,
+    out = {"type": kind, "C": c, "C0": c0, "exponent": p_exp, "fw": fw,
            "radial": ld.reduce(t, fr, w, {"life": p_exp}),
            "axial": ld.reduce(t, fa, w, {"life": p_exp}),
            "dynamic_rule": rule, "static_rule": rule0,
@@ -227,8 +231,11 @@ def size_joint(arrangement, t: np.ndarray, force: np.ndarray, moment: np.ndarray
     fa = np.abs(force[:, 2])
     tilt = np.hypot(moment[:, 0], moment[:, 1])
     warnings: list[str] = []
+    single = getattr(arrangement, "single", None)
     if arrangement.moment is not None:
         elements = arrangement.moment.elements
+    elif single is not None:
+        elements = single.elements
     else:
         elements = min((b.elements for b in arrangement.pair if b.elements), default=None)
     motion, w = _motion(angle, t, elements, None)
@@ -245,21 +252,48 @@ def size_joint(arrangement, t: np.ndarray, force: np.ndarray, moment: np.ndarray
                         f" ({motion['critical_swing_deg']:.3g}°), {motion['share_below_critical']:.0%}"
                         " of the rotation: fretting risk there")
     rw = {"life": 3.0}
-    out = {"arrangement": "moment" if arrangement.moment is not None else "pair",
+    kind = ("moment" if arrangement.moment is not None else
+            "single" if single is not None else "pair")
+    out = {"arrangement": kind,
            "reaction": {"radial": ld.reduce(t, fr, w, rw), "axial": ld.reduce(t, fa, w, rw),
                         "tilt": ld.reduce(t, tilt, w, rw)},
            "motion": motion, "settings": {
                "life_hours": {"value": st.life_hours, "source": st.sources.get("life_hours", "default")},
                "static_safety": {"value": st.static_safety,
                                  "source": st.sources.get("static_safety", "default")}},
-           "warnings": warnings, "bearings": {}}
+           "warnings": warnings, "reasons": [], "bearings": {}}
     if arrangement.moment is not None:
         mb = arrangement.moment
         fr_eff = fr + 2.0 * tilt / mb.pitch_diameter
-        b = _one(mb.type, mb.C, mb.C0, fr_eff, fa, t, w, st, revs_per_hour,
+        b = _one(mb.type, mb.C, mb.C0, fr_eff, fa, t, w, st, revs_per_hour, fw=mb.fw,
                  extra={"pitch_diameter": mb.pitch_diameter,
                         "radial_with_moment": ld.reduce(t, fr_eff, w, {"life": life_exponent(mb.type)})})
         out["bearings"]["moment"] = b
+    elif single is not None:
+        ang = single.angle * angle_to_rad if single.angle is not None else None
+        fa_1 = np.zeros_like(fa) if single.type == "cylindrical-roller" else fa
+        b = _one(single.type, single.C, single.C0, fr, fa_1, t, w, st, revs_per_hour,
+                 angle=ang, f0=single.f0, fw=single.fw,
+                 extra={"at": 0.0, "locating": single.type != "cylindrical-roller",
+                        "f0": (single.f0 or DG_F0_DEFAULT) if single.type == "deep-groove"
+                        else None})
+        # what a single radial bearing cannot carry fails it, loudly
+        scale = 1e-9 * (1.0 + (float(np.max(np.abs(force))) if force.size else 0.0))
+        tilt_peak = float(tilt.max()) if tilt.size else 0.0
+        if tilt_peak > scale:
+            b["checks"]["moment"] = False
+            b["status"] = "fail"
+            out["reasons"].append(
+                f"a single radial bearing carries no tilting moment; the joint's peaks at"
+                f" {tilt_peak:.4g} N m: give a moment bearing or a pair")
+        fa_peak = float(fa.max()) if fa.size else 0.0
+        if single.type == "cylindrical-roller" and fa_peak > scale:
+            b["checks"]["axial"] = False
+            b["status"] = "fail"
+            out["reasons"].append(
+                f"a cylindrical roller bearing takes no axial load; the joint's peaks at"
+                f" {fa_peak:.4g} N: give a bearing that locates")
+        out["bearings"]["single"] = b
     else:
         b1, b2 = arrangement.pair
         f1, f2 = resolve_pair(force[:, :2], moment, b1.at, b2.at)
@@ -268,7 +302,7 @@ def size_joint(arrangement, t: np.ndarray, force: np.ndarray, moment: np.ndarray
             fa_i = fa if spec.locating else np.zeros_like(fa)
             ang = spec.angle * angle_to_rad if spec.angle is not None else None
             out["bearings"][key] = _one(spec.type, spec.C, spec.C0, fr_i, fa_i, t, w, st,
-                                        revs_per_hour, angle=ang, f0=spec.f0,
+                                        revs_per_hour, angle=ang, f0=spec.f0, fw=spec.fw,
                                         extra={"at": spec.at, "locating": spec.locating,
                                                "f0": (spec.f0 or DG_F0_DEFAULT)
                                                if spec.type == "deep-groove" else None})

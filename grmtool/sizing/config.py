@@ -86,10 +86,13 @@ def check(spec: MechanismSpec, lines: LineMap | None = None, file: str | None = 
     to_deg = 1.0 if spec.angle_unit == "deg" else 180.0 / math.pi
     for jname, joint in spec.joints.items():
         b = joint.bearing
-        if b is None or b.pair is None:
+        if b is None:
             continue
-        for i, rb in enumerate(b.pair):
-            path = ("joints", jname, "bearing", "pair", i, "angle")
+        placed = [(("pair", i), rb) for i, rb in enumerate(b.pair or [])]
+        if getattr(b, "single", None) is not None:
+            placed.append((("single",), b.single))
+        for where, rb in placed:
+            path = ("joints", jname, "bearing", *where, "angle")
             if rb.type == "angular-contact":
                 deg = rb.angle * to_deg
                 if not AC_ANGLE[0] - 1e-9 <= deg <= AC_ANGLE[-1] + 1e-9:

@@ -319,6 +319,7 @@ def tables(data: dict) -> list[dict]:
                             "s0 / required", "required C / C0 [N]", "C / C0 [N]", "status"],
                 "rows": rows,
                 "notes": [f"{n}: {w}" for n, p in data["bearings"].items() for w in p["warnings"]]
+                + [f"{n}: {w}" for n, p in data["bearings"].items() for w in p.get("reasons", [])]
                 + ([f"no bearing arrangement given for: {', '.join(data['not_sized']['bearings'])}"]
                    if data["not_sized"]["bearings"] else [])})
     rows = []
@@ -444,7 +445,8 @@ def bearing_details(jname: str, jb: dict) -> list[list[str]]:
                      f"at t = {_g(r['peak_at'], 1, 4)} s"])
     for key, b in jb["bearings"].items():
         rows.append([f"{key}: {b['type']}", f"C {_g(b['C'])} N, C0 {_g(b['C0'])} N",
-                     f"p = {_g(b['exponent'], 1, 4)}"])
+                     f"p = {_g(b['exponent'], 1, 4)}, load factor f_w = {_g(b.get('fw', 1.0))}"
+                     " (P for the life)"])
         rows.append([f"{key}: dynamic rule", "", b["dynamic_rule"]])
         rows.append([f"{key}: P peak / P mean [N]", f"{_g(b['P_peak'])} / {_g(b['P_mean'])}",
                      "mean weighted by revolutions"])

@@ -287,6 +287,82 @@ def test_exit_codes_pass_fail_incomplete(tmp_path, rotary):
     assert msg in " ".join(r.stdout.split())
 
 
+PAIR = ("pair: [{type: deep-groove, at: -0.02, C: 5000, C0: 3000, f0: 14, locating: true},\n"
+        "                                          {type: deep-groove, at: 0.02, C: 5000, C0: 3000, f0: 14}]")
+
+
+def test_load_factor_fw_multiplies_P_for_the_life(tmp_path, rotary):
+    """fw = 1.5 on both bearings of the pair: P_mean 1.5 x 532.089 N, L10h / 1.5^3, s0 as
+    without it (catalogues apply f_w to the life; the static check uses P0 as it is)."""
+    mech, traj = rotary
+    ok("report", mech, traj, "--out", tmp_path / "a", "--no-plots")
+    f = _mutated(tmp_path, PAIR, PAIR.replace("f0: 14}", "f0: 14, fw: 1.5}")
+                 .replace("f0: 14, locating", "f0: 14, fw: 1.5, locating"))
+    ok("report", f, traj, "--out", tmp_path / "b", "--no-plots")
+    a = json.loads((tmp_path / "a" / "report.json").read_text())["bearings"]["turn"]["bearings"]["1"]
+    b = json.loads((tmp_path / "b" / "report.json").read_text())["bearings"]["turn"]["bearings"]["1"]
+    assert a["fw"] == 1.0 and b["fw"] == 1.5
+    assert b["P_mean"] == pytest.approx(1.5 * 532.089, rel=1e-6)
+    assert b["L10h"] == pytest.approx(2.8964e6 / 1.5 ** 3, rel=1e-4)
+    assert b["s0"] == pytest.approx(a["s0"], rel=1e-12) and b["P0_max"] == a["P0_max"]
+    assert b["required_C"] == pytest.approx(1.5 * a["required_C"], rel=1e-9)
+    assert b["dynamic_rule"].startswith("f_w = 1.5 times (ISO 281 Table 3, deep-groove")
+    md = (tmp_path / "b" / "report.md").read_text()
+    assert "load factor f_w = 1.5 (P for the life)" in md
+
+
+def test_single_bearing_at_a_joint(tmp_path, rotary):
+    """One deep-groove bearing in the gear plane: it takes the whole mesh force
+    W_t/cos 20° = 1064.178 N and the weight 19.62 N; f0 Fa/C0 = 0.0916 → e = 0.19 > Fa/Fr:
+    P = Fr, L10 = (5000/1064.178)³ 10⁶ rev at 286.479 rev/h. Out of the gear plane the
+    joint's tilting moment 1064.178 N x 0.04 m fails it: a radial bearing carries none."""
+    mech, traj = rotary
+    single = "single: {type: deep-groove, C: 5000, C0: 3000, f0: 14}"
+    f = _mutated(tmp_path, PAIR, single)
+    r = ok("report", f, traj, "--out", tmp_path / "a", "--no-plots")
+    jb = json.loads((tmp_path / "a" / "report.json").read_text())["bearings"]["turn"]
+    assert jb["arrangement"] == "single" and list(jb["bearings"]) == ["single"]
+    b = jb["bearings"]["single"]
+    assert b["radial"]["peak"] == pytest.approx(1064.178, rel=1e-6)
+    assert b["axial"]["peak"] == pytest.approx(19.62, rel=1e-9)
+    assert b["P_mean"] == pytest.approx(1064.178, rel=1e-6)
+    assert b["L10h"] == pytest.approx((5000 / 1064.178) ** 3 * 1e6 / 286.479, rel=1e-4)
+    assert b["s0"] == pytest.approx(3000 / 1064.178, rel=1e-6)
+    assert jb["status"] == "pass" and "single" in r.stdout
+    # at the joint frame's origin, 40 mm below the gear plane: fails on the moment
+    off = tmp_path / "off.yaml"
+    off.write_text(f.read_text().replace("bearing: {offset: -0.04, single", "bearing: {single"))
+    r = run("report", off, traj, "--out", tmp_path / "b", "--no-plots")
+    assert r.exit_code == 1, r.stdout
+    jb = json.loads((tmp_path / "b" / "report.json").read_text())["bearings"]["turn"]
+    assert jb["status"] == "fail" and jb["bearings"]["single"]["checks"]["moment"] is False
+    assert jb["reasons"] == ["a single radial bearing carries no tilting moment; the joint's"
+                             " peaks at 42.57 N m: give a moment bearing or a pair"]
+    assert "turn: a single radial bearing carries no tilting moment" in " ".join(r.stdout.split())
+
+
+@pytest.mark.parametrize("new, fragments", [
+    ("single: {type: deep-groove, at: 0.01, C: 5000, C0: 3000}",
+     ["joints.turn.bearing", "a single bearing sits at the bearing centre: place it with"
+      " bearing.offset, not 'at'"]),
+    ("single: {type: deep-groove, C: 5000, C0: 3000}, moment: {type: crossed-roller,"
+     " pitch_diameter: 0.05, C: 9000, C0: 9000}",
+     ["joints.turn.bearing", "give one arrangement: a moment bearing, a pair or a single"
+      " bearing, not two"]),
+    ("pair: [{type: deep-groove, C: 5000, C0: 3000, locating: true}, {type: deep-groove, at:"
+     " 0.02, C: 5000, C0: 3000}]",
+     ["joints.turn.bearing", "each bearing of a pair needs its axial position 'at' (m from the"
+      " bearing centre); pair[0] has none"]),
+    ("single: {type: deep-groove, C: 5000, C0: 3000, fw: 0.8}",
+     ["joints.turn.bearing.single.fw", "greater than or equal to 1"]),
+])
+def test_bearing_arrangement_errors(tmp_path, rotary, new, fragments):
+    bad = _mutated(tmp_path, PAIR, new)
+    line = error_line(run("report", bad, rotary[1], "--out", tmp_path / "o", "--no-plots"))
+    for f in fragments:
+        assert f in line, line
+
+
 def test_stale_results_are_refused(tmp_path, rotary):
     """`report --results DIR` refuses (exit 2, naming both files) a mechanism or trajectory
     that differs in any number from what DIR's summary.json records; formatting, comments
