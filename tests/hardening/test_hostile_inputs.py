@@ -344,6 +344,23 @@ CASES: list[Case] = [
           "looks like it is in mm"),
          "A `face_width` of more than 50 modules (3-5 circular pitches is usual).",
          "Write the face width in m.", commands=("report",), args=_report_of),
+    Case("bearing-single-at", MECH,
+         _sized_text(("bearing: {moment: {type: crossed-roller, pitch_diameter: 0.085, C: 20000,"
+                      " C0: 25000, elements: 40}}",
+                      "bearing: {single: {type: deep-groove, at: 0.01, C: 20000, C0: 25000}}")),
+         "joints.waist.bearing", "bearing: {single:",
+         ("a single bearing sits at the bearing centre: place it with bearing.offset, not 'at'",),
+         "A `single` bearing given an axial position `at`.",
+         "Move the bearing centre with `bearing.offset` and leave `at` out."),
+    Case("bearing-two-arrangements", MECH,
+         _sized_text(("bearing: {moment: {type: crossed-roller, pitch_diameter: 0.085, C: 20000,"
+                      " C0: 25000, elements: 40}}",
+                      "bearing: {single: {type: deep-groove, C: 20000, C0: 25000},"
+                      " moment: {type: crossed-roller, pitch_diameter: 0.085, C: 20000,"
+                      " C0: 25000}}")),
+         "joints.waist.bearing", "bearing: {single:",
+         ("give one arrangement: a moment bearing, a pair or a single bearing, not two",),
+         "Two bearing arrangements at one joint.", "Keep one: `moment`, `pair` or `single`."),
     Case("gear-carrier-moves", MECH, _mech_text(("carrier: base,   contact", "carrier: upper,  contact")),
          "gears.g41.carrier", "  g41:",
          ("the axis of 'm4' is not fixed in the carrier 'upper': joint 'shoulder' on the path"
