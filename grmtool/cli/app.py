@@ -13,6 +13,26 @@ from typing import Annotated, Optional
 
 import typer
 
+def _flags_without_type() -> None:
+    """Show a boolean flag in --help as the flag it is (``--force``, ``--maximize /
+    --minimize``), not followed by ``<bool>`` as typer 0.2x prints it: the flag takes no
+    value."""
+    option = getattr(typer.core, "TyperOption", None)
+    shown = getattr(option, "display_type_rich", None)
+    if shown is None or getattr(shown, "_grmtool", False):
+        return
+
+    def display_type_rich(self, ctx):
+        if getattr(self, "is_flag", False) and not getattr(self, "count", False):
+            return None
+        return shown(self, ctx)
+    display_type_rich._grmtool = True
+    option.display_type_rich = display_type_rich
+
+
+_flags_without_type()
+
+
 class _OneLineErrors(typer.core.TyperGroup):
     """Usage errors (a bad option, a missing argument) as one line on stderr, exit 2."""
 
@@ -103,8 +123,17 @@ def _console(stderr: bool = False):
     return Console(stderr=stderr, highlight=False)
 
 
+def _print_version(value: bool) -> None:
+    if value:
+        from .. import __version__
+        typer.echo(f"grmtool {__version__}")
+        raise typer.Exit(0)
+
+
 @app.callback()
-def _root(debug: Annotated[bool, typer.Option("--debug", help="Show the traceback of an error.")] = False):
+def _root(debug: Annotated[bool, typer.Option("--debug", help="Show the traceback of an error.")] = False,
+          version: Annotated[bool, typer.Option("--version", is_eager=True, callback=_print_version,
+                                                help="Print grmtool's version and exit.")] = False):
     _state["debug"] = debug
 
 

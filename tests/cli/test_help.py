@@ -84,3 +84,22 @@ def test_docs_cli_md_mentions_every_command():
     for name in COMMANDS:
         assert re.search(rf"\bgrmtool {name}\b", text) or re.search(rf"`{name}`|#+ .*\b{name}\b",
                                                                       text), name
+
+
+def test_version():
+    import grmtool
+    r = ok("--version")
+    assert r.stdout == f"grmtool {grmtool.__version__}\n"
+    assert "--version" in _flat(ok("--help").stdout)
+
+
+@pytest.mark.parametrize("name", COMMANDS)
+def test_boolean_options_are_flags_in_help(name):
+    """A flag takes no value: --help shows `--force`, `--maximize --minimize`, never a
+    type after it."""
+    r = ok(name, "--help")
+    assert "<bool>" not in r.stdout
+    for p in _command(name).params:
+        if isinstance(p, TyperOption) and p.is_flag:
+            line = next(l for l in r.stdout.splitlines() if p.opts[0] in l)
+            assert "<" not in line.split(p.opts[0], 1)[1].split("  ")[0], line
