@@ -1,6 +1,8 @@
 """Rich rendering of the API's data for the terminal. No physics here."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from rich.console import Console
 from rich.markup import escape
@@ -13,7 +15,7 @@ def graph_tables(data: dict, console: Console) -> None:
     console.print(f"[bold]{escape(data['name'])}[/bold]  {escape(data['description'] or '')}")
     t = Table(title="links", title_justify="left")
     for col in ("link", "role", "carrier", "pivoted on", "joint", "axis", "mass [kg]"):
-        t.add_column(col)
+        t.add_column(escape(col))
     for name, l in data["links"].items():
         _row(t, name, l["role"], l["carrier"] or "", l["parent"] or "", l["joint"] or "",
              l["axis_label"] or "", f"{l['mass']:g}")
@@ -21,7 +23,7 @@ def graph_tables(data: dict, console: Console) -> None:
     t = Table(title="joints (thin edges; canonical graph re-attaches coaxial secondary joints)",
               title_justify="left")
     for col in ("joint", "kind", "parent", "child", "canonical parent", "axis", "actuator"):
-        t.add_column(col)
+        t.add_column(escape(col))
     for name, j in data["joints"].items():
         _row(t, name, j["kind"], j["parent"], j["child"], j["canonical_parent"],
              j["axis_label"], j["actuator"] or "")
@@ -31,7 +33,7 @@ def graph_tables(data: dict, console: Console) -> None:
                   " both relative to the carrier", title_justify="left")
         for col in ("pair", "j → k", "carrier", "kind", "teeth", "e_jk", "radii [mm]",
                     "cones [°]"):
-            t.add_column(col)
+            t.add_column(escape(col))
         for name, g in data["gear_pairs"].items():
             _row(t, name, " → ".join(g["links"]), g["carrier"], g["kind"],
                  f"{g['teeth'][0]}:{g['teeth'][1]}", f"{g['ratio']:+.6g}",
@@ -41,7 +43,7 @@ def graph_tables(data: dict, console: Console) -> None:
         t = Table(title="gear pair geometry: exact pitch point (carrier frame) and the joints of"
                   " each fundamental circuit", title_justify="left")
         for col in ("pair", "pitch point [m]", "moved from typed [µm]", "fundamental circuit"):
-            t.add_column(col)
+            t.add_column(escape(col))
         for name, g in data["gear_pairs"].items():
             moved = g["contact_moved"] * 1e6
             _row(t, name, "[" + ", ".join(f"{_clean(x):.6g}" for x in g["contact"]) + "]",
@@ -59,7 +61,7 @@ def graph_tables(data: dict, console: Console) -> None:
     console.print(t)
     t = Table(title="transmission lines", title_justify="left")
     for col in ("actuator", "heavy-edged path", "gear pairs", "level", "drives"):
-        t.add_column(col)
+        t.add_column(escape(col))
     for l in data["transmission_lines"]:
         _row(t, l["actuator"], " → ".join(l["links"]), ", ".join(l["gear_pairs"]),
              str(l["level"]), ", ".join(l["drives"]))
@@ -90,25 +92,26 @@ def analysis_summary(summary: dict, console: Console, verify: dict | None = None
     t = Table(title=f"motors ({summary['method']}, {summary['samples']} samples)",
               title_justify="left")
     for col in ("actuator", "peak torque [N m]", "RMS torque [N m]", "peak speed [rad/s]",
-                "peak power [W]"):
-        t.add_column(col, justify="right")
+                "peak speed [rpm]", "peak power [W]"):
+        t.add_column(escape(col), justify="right")
     for a in names:
         t.add_row(escape(a), _fmt(acts[f"{a}.torque"]["peak"]),
                   _fmt(acts[f"{a}.torque"]["rms"]), _fmt(acts[f"{a}.speed"]["peak"]),
+                  _fmt(acts[f"{a}.speed"]["peak"] * 30.0 / math.pi),
                   _fmt(acts[f"{a}.power"]["peak"]))
     console.print(t)
     gears = summary["gears"]
     if gears:
         t = Table(title="gear meshes (peak |force| [N])", title_justify="left")
-        for col in ("pair", "tangential", "radial", "axial"):
-            t.add_column(col, justify="right")
+        for col in ("pair", "tangential [N]", "radial [N]", "axial [N]"):
+            t.add_column(escape(col), justify="right")
         for p in list(dict.fromkeys(k.rsplit(".", 1)[0] for k in gears)):
             t.add_row(escape(p), *(_fmt(gears[f"{p}.{c}"]["peak"]) for c in ("tangential", "radial", "axial")))
         console.print(t)
     b = summary["bearings"]
     t = Table(title="bearings (peak)", title_justify="left")
     for col in ("joint", "radial [N]", "axial [N]", "tilt [N m]"):
-        t.add_column(col, justify="right")
+        t.add_column(escape(col), justify="right")
     for j in list(dict.fromkeys(k.rsplit(".", 1)[0] for k in b)):
         t.add_row(escape(j), *(_fmt(b[f"{j}.{c}"]["peak"]) for c in ("radial", "axial", "tilt")))
     console.print(t)
@@ -133,10 +136,10 @@ def analysis_summary(summary: dict, console: Console, verify: dict | None = None
 def profile_table(prof: dict, samples: int, wall: float, console: Console) -> None:
     """Where the time went, per stage, with throughput."""
     t = Table(title=f"profile ({samples:,} samples, {wall:.3g} s wall)", title_justify="left")
-    for col in ("stage", "time (s)", "share"):
-        t.add_column(col, justify="right")
+    for col in ("stage", "time [s]", "share [%]"):
+        t.add_column(escape(col), justify="right")
     total = sum(prof.values())
     for k, v in prof.items():
-        t.add_row(k, f"{v:.3f}", f"{v / max(total, 1e-12):.0%}")
+        t.add_row(k, f"{v:.3f}", f"{100 * v / max(total, 1e-12):.0f}")
     console.print(t)
     console.print(f"throughput: {samples / max(wall, 1e-12):,.0f} samples/s end to end")

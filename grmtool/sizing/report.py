@@ -293,8 +293,8 @@ def tables(data: dict) -> list[dict]:
                 " fatigue-equivalent load and life cycles)",
                 "terminal": [0, 2, 5, 7, 8, 9, 11, 12, 13],
                 "columns": ["pair", "kind", "teeth", "m [mm]", "b [mm]", "peak Wt [N]",
-                            "Wt eq. bending [N]", "Lewis n", "S_F", "S_H", "S_H²",
-                            "required b [mm]", "required m [mm]", "status"],
+                            "Wt eq. bending [N]", "Lewis n [-]", "S_F [-]", "S_H [-]",
+                            "S_H² [-]", "required b [mm]", "required m [mm]", "status"],
                 "rows": rows,
                 "notes": [f"{n}: {w}" for n, p in data["gears"].items() for w in p["warnings"]]
                 + [f"{n}: {r}" for n, p in data["gears"].items() for r in p["reasons"]]})
@@ -316,7 +316,7 @@ def tables(data: dict) -> list[dict]:
                 "terminal": [0, 1, 7, 9, 10, 11, 13],
                 "columns": ["joint", "bearing", "type", "at [mm]", "Fr peak [N]", "Fa peak [N]",
                             "tilt peak [N m]", "P mean [N]", "P0 max [N]", "L10h / target [h]",
-                            "s0 / required", "required C / C0 [N]", "C / C0 [N]", "status"],
+                            "s0 / required [-]", "required C / C0 [N]", "C / C0 [N]", "status"],
                 "rows": rows,
                 "notes": [f"{n}: {w}" for n, p in data["bearings"].items() for w in p["warnings"]]
                 + [f"{n}: {w}" for n, p in data["bearings"].items() for w in p.get("reasons", [])]
@@ -329,15 +329,20 @@ def tables(data: dict) -> list[dict]:
         def cell(key, value):
             lim = ch[key]["limit"]
             return f"{_g(value)} / {_g(lim)}" if lim is not None else _g(value)
+        rpm = 30.0 / math.pi
+        lim = ch["max_speed"]["limit"]
+        speed_rpm = (f"{_g(m['speed']['peak'], rpm)} / {_g(lim, rpm)}" if lim is not None
+                     else _g(m["speed"]["peak"], rpm))
         rows.append([aname, m["joint"], cell("peak_torque", m["torque"]["peak"]),
                      cell("continuous_torque", m["torque"]["rms"]),
-                     cell("max_speed", m["speed"]["peak"]), cell("max_power", m["power"]["peak"]),
+                     cell("max_speed", m["speed"]["peak"]), speed_rpm,
+                     cell("max_power", m["power"]["peak"]),
                      str(m["samples_outside_envelope"]), m["status"]])
     out.append({"key": "motors", "title": "motors (value / limit)",
-                "terminal": [0, 2, 3, 4, 5, 7],
+                "terminal": [0, 2, 3, 4, 5, 6, 8],
                 "columns": ["actuator", "joint", "peak torque [N m]", "RMS torque [N m]",
-                            "peak speed [rad/s]", "peak power [W]", "samples outside envelope",
-                            "status"],
+                            "peak speed [rad/s]", "peak speed [rpm]", "peak power [W]",
+                            "samples outside envelope", "status"],
                 "rows": rows,
                 "notes": [f"{n}: {w}" for n, p in data["motors"].items() for w in p["warnings"]]})
     return out

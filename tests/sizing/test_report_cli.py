@@ -619,3 +619,50 @@ def test_idler_is_flagged_as_reversed_bending():
     assert g["g_if"]["settings"]["idler"]["value"] == [True, False]
     assert g["g_d2i"]["loads"]["reversed_bending"]["k"] and g["g_if"]["loads"]["reversed_bending"]["j"]
     assert not g["g_p1u"]["settings"]["idler"]["value"][0]
+
+
+#: columns that hold names, counts or words (no unit to carry)
+TEXT_COLUMNS = {"pair", "kind", "teeth", "status", "joint", "bearing", "type", "actuator",
+                "samples outside envelope"}
+
+
+def test_every_table_header_carries_its_unit(tmp_path, rotary):
+    """The report tables (report.md and the terminal): every quantity's header names its
+    unit ([-] when it has none); the motor speed in rad/s and in rpm."""
+    from rich.console import Console
+    from grmtool.cli.report_render import report_tables
+    from grmtool.sizing.report import tables
+    mech, traj = rotary
+    out = tmp_path / "out"
+    ok("report", mech, traj, "--out", out, "--no-plots")
+    d = json.loads((out / "report.json").read_text())
+    for table in tables(d):
+        for col in table["columns"]:
+            assert col in TEXT_COLUMNS or (col.endswith("]") and " [" in col), col
+    motors = next(t for t in tables(d) if t["key"] == "motors")
+    row = dict(zip(motors["columns"], motors["rows"][0]))
+    assert row["peak speed [rad/s]"] == "2 / 5"
+    assert row["peak speed [rpm]"] == f"{2 * 30 / math.pi:.4g} / {5 * 30 / math.pi:.4g}"
+    md = (out / "report.md").read_text()
+    assert "| peak speed [rad/s] | peak speed [rpm] |" in md
+    con = Console(width=300, record=True)
+    report_tables(d, con)
+    text = con.export_text()
+    for h in ("peak speed [rad/s]", "peak speed [rpm]", "S_F [-]", "s0 / required [-]",
+              "L10h / target [h]", "required b [mm]"):
+        assert h in text, h
+
+
+def test_analysis_terminal_tables_carry_units(tmp_path, rotary):
+    from rich.console import Console
+    from grmtool.cli.render import analysis_summary
+    mech, traj = rotary
+    ok("analyze", mech, traj, "--out", tmp_path / "a", "--no-plots")
+    summary = json.loads((tmp_path / "a" / "summary.json").read_text())
+    con = Console(width=300, record=True)
+    analysis_summary(summary, con)
+    text = con.export_text()
+    for h in ("peak torque [N m]", "peak speed [rad/s]", "peak speed [rpm]", "peak power [W]",
+              "tangential [N]", "radial [N]", "axial [N]", "tilt [N m]"):
+        assert h in text, h
+    assert f"{summary['actuators']['M1.speed']['peak'] * 30 / math.pi:.4g}" in text
