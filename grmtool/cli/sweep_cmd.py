@@ -83,7 +83,7 @@ def sweep(
               markup=False)
     where = (scheduler if scheduler else "this process" if workers == 0
              else "a local Dask cluster")
-    with _progress() as bar:
+    with _progress() as bar, _sigterm_as_interrupt() as term:
         try:
             outcome = run_sweep(plan, out, scheduler=scheduler, workers=workers,
                                 batch_size=batch_size,
@@ -91,12 +91,38 @@ def sweep(
                                 resume=resume, force=force, progress=bar, engine=engine.value)
         except KeyboardInterrupt:
             _console(stderr=True).print(f"interrupted; the completed batches are in {out}/parts:"
-                                        " rerun with --resume to continue", markup=False)
-            raise typer.Exit(130) from None
+                                        " rerun with --resume to continue", markup=False,
+                                        soft_wrap=True)
+            raise typer.Exit(143 if term.received else 130) from None
     done = _render(plan, outcome, view, finish_sweep(plan, outcome, view, plot=not no_plot),
                    con, where)
     if not done:
         raise typer.Exit(1)
+
+
+class _sigterm_as_interrupt:
+    """SIGTERM (what ``timeout``, ``kill`` and batch schedulers send) ends the sweep as
+    Ctrl-C does: the batches done are kept, the workers stopped, ``--resume`` continues.
+    Exit code 143 (128 + 15) instead of Ctrl-C's 130. Only in the main thread (a signal
+    handler can be set nowhere else)."""
+
+    def __enter__(self):
+        import signal
+        import threading
+        self.received = False
+        self._old = None
+        if threading.current_thread() is threading.main_thread():
+            def handler(signum, frame):
+                self.received = True
+                raise KeyboardInterrupt
+            self._old = signal.signal(signal.SIGTERM, handler)
+        return self
+
+    def __exit__(self, *exc):
+        import signal
+        if self._old is not None:
+            signal.signal(signal.SIGTERM, self._old)
+        return False
 
 
 class _progress:
@@ -174,7 +200,8 @@ def _render(plan, outcome, view, fin, con, where) -> bool:
     else:
         con.print(f"{n_feasible} feasible; give --objective (or objective: in the sweep file)"
                   " to rank them", markup=False)
-    files = [fin.table.name] + ([fin.plot.name] if fin.plot else [])
+    files = ([fin.table.name] + ([fin.best.name.replace(".json", ".csv/.json")] if fin.best else [])
+             + ([fin.plot.name] if fin.plot else []))
     con.print(f"results written to {outcome.folder.path}/ ({', '.join(files)})", markup=False)
     if view.x is None and fin.rows:
         con.print("no picture: give --x and --y (or plot: in the sweep file)", markup=False)

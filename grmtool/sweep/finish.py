@@ -17,6 +17,9 @@ from .run import SweepOutcome
 from .select import Ranking, rank
 
 PLOT_FILE = "pareto.png"
+#: The best feasible variants by the objective, best first (docs/sweep.md).
+BEST_CSV = "best.csv"
+BEST_JSON = "best.json"
 
 
 @dataclass(frozen=True)
@@ -74,6 +77,7 @@ class Finished:
     table: Path
     plot: Path | None
     counts: Counter
+    best: Path | None = None
 
 
 def finish_sweep(plan: SweepPlan, outcome: SweepOutcome, view: View,
@@ -89,9 +93,44 @@ def finish_sweep(plan: SweepPlan, outcome: SweepOutcome, view: View,
     cols = plan.columns.extended([("feasible", "bool"), ("objective", "float"),
                                   ("pareto", "bool")])
     table = folder.write_table(table_rows, cols)
+    best = write_best(folder.path, table_rows, r, view, cols)
     png = None
     if plot and view.x is not None and rows:
         from .plot import save_pareto
         title = plan.spec.name or Path(plan.file).stem
         png = save_pareto(rows, r, view.x.text, view.y.text, folder.path / PLOT_FILE, title)
-    return Finished(table_rows, r, table, png, Counter(row["status"] for row in rows))
+    return Finished(table_rows, r, table, png, Counter(row["status"] for row in rows), best)
+
+
+def write_best(folder: Path, table_rows: list[dict], r: Ranking, view: View, cols) -> Path:
+    """``best.csv`` (the table's columns, with ``rank`` first) and ``best.json`` (the
+    ranking: objective, sense, constraints, and the rows) of the best feasible variants,
+    best first; empty (no rows) without an objective or a feasible variant. Both are
+    written atomically and replaced on every run (also with --resume)."""
+    import json
+    import os
+    import uuid
+    from .table import write_rows
+    best_rows = [{"rank": n + 1, **table_rows[i]} for n, i in enumerate(r.best)]
+    write_rows(folder / BEST_CSV, best_rows, _with_rank(cols), "csv")
+    data = {"objective": view.objective.text if view.objective is not None else None,
+            "sense": view.sense if view.objective is not None else None,
+            "constraints": [c.text for c in view.constraints],
+            "feasible": sum(r.feasible), "variants": len(table_rows),
+            "best": [_json_safe(row) for row in best_rows]}
+    path = folder / BEST_JSON
+    tmp = path.with_name(f".{path.name}.{uuid.uuid4().hex[:8]}.tmp")
+    tmp.write_text(json.dumps(data, indent=2, allow_nan=False))
+    os.replace(tmp, path)
+    return path
+
+
+def _with_rank(cols):
+    from .table import Columns
+    return Columns(("rank",) + tuple(cols.names), ("int",) + tuple(cols.kinds))
+
+
+def _json_safe(row: dict) -> dict:
+    import math
+    return {k: (None if isinstance(v, float) and not math.isfinite(v) else v)
+            for k, v in row.items()}

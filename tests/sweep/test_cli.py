@@ -12,7 +12,7 @@ from grmtool.sweep import run as run_module
 from grmtool.sweep import table as table_module
 from grmtool.sweep.table import read_table
 
-from sweep_helpers import N_VARIANTS, PAPER, error_line, ok, run, write_sweep
+from sweep_helpers import N_VARIANTS, PAPER, ROOT, error_line, ok, run, write_sweep
 
 FAST = ["--workers", "0", "--engine", "numpy"]      # in this process: no cluster, no JIT
 
@@ -66,7 +66,8 @@ def test_resume_refuses_a_changed_sweep(sweep_file, tmp_path):
 
 def test_csv_format_and_fallback(sweep_file, tmp_path, monkeypatch):
     ok("sweep", sweep_file, "--out", tmp_path / "a", "--format", "csv", "--no-plot", *FAST)
-    assert {p.name for p in (tmp_path / "a").iterdir()} == {"sweep.json", "parts", "results.csv"}
+    assert {p.name for p in (tmp_path / "a").iterdir()} == {"sweep.json", "parts", "results.csv",
+                                                             "best.csv", "best.json"}
     monkeypatch.setattr(table_module, "have_pyarrow", lambda: False)
     ok("sweep", sweep_file, "--out", tmp_path / "b", *FAST)              # falls back
     assert (tmp_path / "b" / "results.csv").exists()
@@ -170,3 +171,70 @@ def test_without_dask(sweep_file, tmp_path, monkeypatch):
     assert "runs on Dask, which is not installed: pip install 'grmtool[sweep]'" in line
     assert not (tmp_path / "out").exists()
     ok("sweep", sweep_file, "--out", tmp_path / "out", *FAST)
+
+
+def test_best_variants_written_as_files(sweep_file, tmp_path):
+    """best.csv and best.json: the best feasible variants by the objective, best first,
+    as printed; replaced when --resume re-ranks."""
+    out = tmp_path / "out"
+    r = ok("sweep", sweep_file, "--out", out, "--format", "csv", "--no-plot", "--top", "4", *FAST)
+    assert "results written to" in r.stdout and "best.csv/.json" in r.stdout
+    table = read_table(out)
+    feasible = sorted((row for row in table if row["feasible"]),
+                      key=lambda row: (row["objective"], row["variant"]))
+    best = json.loads((out / "best.json").read_text())
+    assert best["objective"] == "rms_torque.M1 + rms_torque.M2" and best["sense"] == "min"
+    assert best["constraints"] == ["peak_speed.M1 <= 8"]
+    assert best["variants"] == N_VARIANTS and best["feasible"] == len(feasible)
+    assert [b["variant"] for b in best["best"]] == [row["variant"] for row in feasible[:4]]
+    assert [b["rank"] for b in best["best"]] == [1, 2, 3, 4]
+    lines = (out / "best.csv").read_text().splitlines()
+    assert lines[0].startswith("rank,variant,n4,")
+    assert [int(l.split(",")[1]) for l in lines[1:]] == [row["variant"] for row in feasible[:4]]
+    ok("sweep", sweep_file, "--out", out, "--resume", "--top", "2", "--objective",
+       "peak_torque.M1", "--maximize", "--no-plot", *FAST)
+    best = json.loads((out / "best.json").read_text())
+    assert best["objective"] == "peak_torque.M1" and best["sense"] == "max"
+    assert len(best["best"]) == 2 and len((out / "best.csv").read_text().splitlines()) == 3
+
+
+def test_sigterm_ends_a_sweep_like_ctrl_c(tmp_path):
+    """`timeout` and batch schedulers send SIGTERM: the sweep stops, keeps the batches
+    done, says so, exits 143; --resume then finishes it."""
+    import os
+    import signal
+    import time
+    text = SWEEP_LONG
+    sweep = write_sweep(tmp_path, text)
+    out = tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    cmd = [sys.executable, "-c", "from grmtool.cli.app import main; main()", "sweep",
+           str(sweep), "--out", str(out), "--workers", "0", "--engine", "numpy",
+           "--batch-size", "2", "--format", "csv", "--no-plot"]
+    p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline and p.poll() is None:
+        if (out / "parts").is_dir() and len(list((out / "parts").iterdir())) >= 2:
+            break
+        time.sleep(0.05)
+    assert p.poll() is None, p.communicate()
+    p.send_signal(signal.SIGTERM)
+    stdout, stderr = p.communicate(timeout=60)
+    assert p.returncode == 143, (stdout, stderr)
+    assert stderr.strip() == (f"interrupted; the completed batches are in {out}/parts: rerun"
+                              " with --resume to continue"), stderr
+    assert "Traceback" not in stdout + stderr
+    r = ok("sweep", sweep, "--out", out, "--resume", "--format", "csv", "--no-plot", *FAST)
+    assert "from earlier runs" in r.stdout
+    assert len(read_table(out)) == N_LONG
+
+
+N_LONG = 60
+SWEEP_LONG = """\
+name: long-sweep
+mechanism: {mech}
+trajectories: [{traj}]
+parameters:
+  - {path: links.hand.mass, name: mh, range: {start: 1.0, stop: 3.0, num: 60}}
+metrics: [rms_torque]
+"""
