@@ -161,7 +161,41 @@ def _fmt(v) -> str:
     return str(v)
 
 
+#: The unit of a parameter by the last key of its path (SI, as in the mechanism file);
+#: angles follow the file's angle_unit.
+PARAM_UNITS = {"mass": "kg", "com": "m", "contact": "m", "a": "m", "d": "m", "offset": "m",
+               "at": "m", "module": "m", "face_width": "m", "pitch_diameter": "m",
+               "teeth": "-", "C": "N", "C0": "N", "fw": "-", "peak_torque": "N m",
+               "continuous_torque": "N m", "max_speed": "rad/s", "max_power": "W",
+               "axial": "kg m²", "transverse": "kg m²", "xx": "kg m²", "yy": "kg m²",
+               "zz": "kg m²", "xy": "kg m²", "xz": "kg m²", "yz": "kg m²",
+               "life_hours": "h", "gravity": "m/s²", "force": "N", "moment": "N m"}
+
+
+def _header(col: str, plan) -> str:
+    """A column of the best table with its unit, where the column says it: a metric's
+    unit, or a parameter's by its key path."""
+    from ..sweep.metrics import resolve_metric
+    if col in plan.metric_columns:
+        try:
+            unit = resolve_metric(col.split(".", 1)[0]).unit
+        except KeyError:
+            unit = ""
+        return f"{col} [{unit or '-'}]"
+    for p in plan.spec.parameters:
+        if p.column == col:
+            import re
+            keys = [k for k in re.split(r"[.\[\]]", p.path) if k and not k.isdigit()]
+            last = keys[-1] if keys else ""
+            if last in ("theta", "alpha", "pressure_angle", "angle"):
+                return f"{col} [{plan.mechanism.spec.angle_unit if plan.mechanism.spec else 'rad'}]"
+            unit = PARAM_UNITS.get(last)
+            return f"{col} [{unit}]" if unit else col
+    return col
+
+
 def _render(plan, outcome, view, fin, con, where) -> bool:
+    from rich.markup import escape
     from rich.table import Table
     c = fin.counts
     rate = outcome.ran / outcome.seconds if outcome.seconds > 0 and outcome.ran else 0.0
@@ -184,8 +218,12 @@ def _render(plan, outcome, view, fin, con, where) -> bool:
             cols = list(plan.param_columns)
             extra = [e.text for e in (view.x, view.y) if e is not None
                      and e.text != view.objective.text and e.text not in cols]
-            for h in ["variant", *cols, "objective", *extra]:
-                t.add_column(h, justify="right")
+            obj = view.objective.text
+            obj_head = ("objective" + _header(obj, plan)[len(obj):]
+                        if _header(obj, plan) != obj else "objective")
+            for h in ["variant", *(_header(c, plan) for c in cols), obj_head,
+                      *(_header(e, plan) for e in extra)]:
+                t.add_column(escape(h), justify="right")
             for i in r.best:
                 row = fin.rows[i]
                 cells = [str(row["variant"]), *(_fmt(row[k]) for k in cols), _fmt(r.objective[i])]

@@ -238,3 +238,20 @@ parameters:
   - {path: links.hand.mass, name: mh, range: {start: 1.0, stop: 3.0, num: 60}}
 metrics: [rms_torque]
 """
+
+
+def test_best_table_headers_carry_units(sweep_file, tmp_path):
+    """The printed best table: parameters by their key (teeth [-], mass [kg]), metrics by
+    the metric's unit, the objective by its column's when it is one."""
+    from grmtool.cli.sweep_cmd import _header
+    from grmtool.sweep.plan import plan_sweep
+    plan = plan_sweep(sweep_file)
+    assert _header("n4", plan) == "n4 [-]"
+    assert _header("links.hand.mass", plan) == "links.hand.mass [kg]"
+    assert _header("x41", plan) == "x41 [m]"
+    assert _header("rms_torque.M1", plan) == "rms_torque.M1 [N m]"
+    assert _header("peak_speed.M1", plan) == "peak_speed.M1 [rad/s]"
+    assert _header("peak_tangential.g41", plan) == "peak_tangential.g41 [N]"
+    r = ok("sweep", sweep_file, "--out", tmp_path / "o", "--objective", "peak_speed.M1",
+           "--top", "2", "--no-plot", *FAST)
+    assert "objective [rad/s]" in " ".join(r.stdout.split()) or "[rad/s]" in r.stdout
