@@ -819,7 +819,7 @@ def _analysis_tables(folder: Path) -> dict[str, bytes]:
 def _summary_numbers(folder: Path) -> dict:
     s = json.loads((folder / "summary.json").read_text())
     for volatile in ("timings", "inputs", "profile", "format",
-                     "fingerprint"):     # of the file bytes, which differ by construction:
+                     "fingerprint"):  # of the file bytes, which differ by construction
         s.pop(volatile, None)
     return s
 
