@@ -203,10 +203,8 @@ def analyze(
     in_format = trajectory_format(trajectory)
     out_format = (format.value if format is not None else in_format)
     load_time = time.perf_counter() - tic
-    from ..fingerprint import analysis_fingerprint
     extra = {"inputs": {"mechanism": str(mechanism), "trajectory": str(trajectory),
-                        "space": space.value, "angle_unit": angle_unit.value},
-             "fingerprint": analysis_fingerprint(mech.spec, trajectory)}
+                        "space": space.value, "angle_unit": angle_unit.value}}
     summary = _with_progress(
         lambda cb: analyze_file(mech, trajectory, out, out_format=out_format,
                                 method=method.value, verify=verify, plots=not no_plots,
