@@ -153,7 +153,10 @@ def tree_mass_matrix(mech: Mechanism, theta: np.ndarray) -> np.ndarray:
 
 def _to_actuators(mech: Mechanism, M: np.ndarray | None, h: np.ndarray | None):
     A_inv = np.linalg.inv(mech.A)
-    out_M = None if M is None else np.einsum("ai,nij,bj->nab", A_inv, M, A_inv)
+    out_M = None
+    if M is not None:
+        out_M = np.einsum("ai,nij,bj->nab", A_inv, M, A_inv)
+        out_M = 0.5 * (out_M + out_M.transpose(0, 2, 1))
     out_h = None if h is None else h @ A_inv.T
     return out_M, out_h
 

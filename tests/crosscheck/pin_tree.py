@@ -220,7 +220,9 @@ def build_tree(source) -> Tree:
         ready = [n for n, j in pending.items() if j["parent"] in link_jid]
         if not ready:
             raise ValueError(f"joints not connected to the base: {sorted(pending)}")
-        for name in ready:
+        # depth first (every subtree's joints contiguous, as Pinocchio's crba assumes):
+        # add the ready joint on the most recently added link, then look again
+        for name in [max(ready, key=lambda r: link_jid[pending[r]["parent"]])]:
             j = pending.pop(name)
             parent, child = j["parent"], j["child"]
             dh = j.get("dh") or {}
