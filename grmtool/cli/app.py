@@ -296,3 +296,4 @@ def main() -> None:
     """Console entry point."""
     app()
 from .sweep_cmd import register as _register_sweep; _register_sweep(app)  # noqa: E402
+from .simulate_cmd import register as _register_simulate; _register_simulate(app)  # noqa: E402
