@@ -158,3 +158,20 @@ def test_one_sample_and_bad_shape():
         mass_matrix(mech, np.zeros((2, n + 1)))
     with pytest.raises(ValueError, match="coordinates"):
         mass_matrix(mech, np.zeros(n), "motors")
+
+
+@pytest.mark.parametrize("path", MECHS, ids=MECH_IDS)
+def test_mass_matrix_equals_two_step_with_unit_accelerations(path):
+    """The other exact route: column k of M is A ξ for θ̇ = 0, θ̈ = e_k, gravity and load off."""
+    from dataclasses import replace
+    mech = grmtool.load_mechanism(path)
+    free = replace(mech, gravity=np.zeros(3), load_force=np.zeros(3), load_moment=np.zeros(3))
+    n = mech.n_primary
+    rng = np.random.default_rng(13)
+    theta = rng.uniform(-np.pi, np.pi, (4, n))
+    M = mass_matrix(mech, theta)
+    for k in range(n):
+        e = np.zeros((4, n))
+        e[:, k] = 1.0
+        col = _motors(free, theta, np.zeros((4, n)), e) @ mech.A.T
+        np.testing.assert_allclose(M[:, :, k], col, rtol=0, atol=1e-12 * np.abs(M).max())
