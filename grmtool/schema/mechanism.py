@@ -157,13 +157,18 @@ class GearSpec(_Strict):
 class ActuatorSpec(_Strict):
     """A motor acting on ``joint`` (stator on the parent, rotor on the child). Optional
     limits for ``grmtool report``: ``peak_torque`` and ``continuous_torque`` (N m, the
-    latter against the RMS torque), ``max_speed`` (rad/s) and ``max_power`` (W)."""
+    latter against the RMS torque), ``max_speed`` (rad/s) and ``max_power`` (W);
+    ``rotor_inertia`` (kg m², the rotor's inertia about its axis, part of the joint's child
+    link; default: that link's axial inertia when it is a secondary link) and
+    ``max_inertia_ratio`` (the largest reflected-load-to-rotor inertia ratio allowed)."""
 
     joint: Name
     peak_torque: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
     continuous_torque: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
     max_speed: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
     max_power: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
+    rotor_inertia: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
+    max_inertia_ratio: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
 
 
 class PayloadSpec(_Strict):

@@ -23,8 +23,29 @@ def envelope_torque(speed: np.ndarray, limits: dict) -> np.ndarray:
     return allowed
 
 
+def inertia_ratio(t: np.ndarray, torque: np.ndarray, reflected: np.ndarray,
+                  rotor: float | None, rotor_source: str, limit: float | None) -> dict:
+    """The inertia one motor sees over the motion. reflected (N,) kg m²: the diagonal of
+    the mass matrix in actuator coordinates (rotor, its gears and the load, the other
+    motors held); rotor: the rotor's own inertia (None: unknown); limit: the largest
+    allowed (reflected − rotor) / rotor. Min, max and the value at the peak-torque sample."""
+    k = int(np.argmax(np.abs(torque))) if torque.size else 0
+
+    def stats(x):
+        return {"min": float(np.min(x)), "max": float(np.max(x)),
+                "at_peak_torque": float(x[k])}
+    out = {"reflected": stats(reflected), "rotor_inertia": rotor,
+           "rotor_source": rotor_source, "peak_torque_at": float(t[k]) if t.size else None,
+           "load": None, "ratio": None, "limit": limit}
+    if rotor is not None:
+        load = reflected - rotor
+        out["load"] = stats(load)
+        out["ratio"] = stats(load / rotor)
+    return out
+
+
 def size_motor(t: np.ndarray, torque: np.ndarray, speed: np.ndarray, power: np.ndarray,
-               limits: dict) -> dict:
+               limits: dict, inertia: dict | None = None) -> dict:
     """Duty of one actuator. t (N,) s; torque (N,) N m; speed (N,) rad/s; power (N,) W
     (torque x speed: positive = the motor drives); limits: the four keys of
     :data:`LIMITS`, each a number or None. Returns a JSON-ready dict
@@ -45,6 +66,20 @@ def size_motor(t: np.ndarray, torque: np.ndarray, speed: np.ndarray, power: np.n
     outside = np.abs(torque) > envelope_torque(speed, limits) * (1 + 1e-12)
     given = [k for k in LIMITS if limits.get(k)]
     failing = [k for k in LIMITS if checks[k]["pass"] is False]
+    unchecked = []
+    if inertia is not None and inertia.get("limit") is not None:
+        # the reflected inertia ratio (``inertia``: from :func:`inertia_ratio`)
+        lim, ratio = inertia["limit"], inertia["ratio"]
+        value = None if ratio is None else ratio["max"]
+        checks["max_inertia_ratio"] = {"value": value, "limit": lim,
+                                       "utilisation": None if value is None else value / lim,
+                                       "pass": None if value is None else bool(value <= lim)}
+        if value is None:
+            unchecked.append("max_inertia_ratio not checked: no rotor_inertia")
+        else:
+            given.append("max_inertia_ratio")
+            if value > lim:
+                failing.append("max_inertia_ratio")
     status = "fail" if failing else ("pass" if given else "incomplete")
     return {
         "torque": {"peak": tq_peak, "peak_at": tq_at, "rms": values["continuous_torque"]},
@@ -58,5 +93,6 @@ def size_motor(t: np.ndarray, torque: np.ndarray, speed: np.ndarray, power: np.n
         "reasons": ([f"{k} exceeded" for k in failing] if failing else
                     ([] if given else ["no limits given"])),
         "warnings": ([f"{int(outside.sum())} sample(s) outside the torque-speed envelope"]
-                     if outside.any() else []),
+                     if outside.any() else []) + unchecked,
+        **({"inertia": inertia} if inertia is not None else {}),
     }

@@ -17,7 +17,7 @@ from ..schema.mechanism import MechanismSpec
 from . import config, loads as ld
 from .bearings import size_joint
 from .gears import PairGeometry, size_pair
-from .motors import size_motor
+from .motors import inertia_ratio, size_motor
 
 VERSION = 1
 
@@ -45,6 +45,31 @@ def _idlers(mech) -> dict[int, set[int]]:
             for u, side in members:
                 out.setdefault(u, set()).add(side)
     return out
+
+
+def motor_inertia(mech, joint_angle: np.ndarray) -> np.ndarray:
+    """(N, n_act) kg m²: the diagonal of the mass matrix in actuator coordinates at each
+    sample (joint_angle: (N, J), primary joints first), in chunks of 100 000 samples."""
+    from ..dynamics.mass_matrix import mass_matrix
+    theta = joint_angle[:, :mech.n_primary]
+    out = np.empty((theta.shape[0], mech.n_actuators))
+    for s in range(0, theta.shape[0], 100_000):
+        out[s:s + 100_000] = np.diagonal(mass_matrix(mech, theta[s:s + 100_000], "actuators"),
+                                         axis1=1, axis2=2)
+    return out
+
+
+def rotor_inertia(mech, a: int, aspec) -> tuple[float | None, str]:
+    """(rotor inertia kg m², where it came from) of actuator a: the file's
+    ``rotor_inertia``, else the axial inertia of the joint's child link when that is a
+    secondary link (it spins about its own z, with its centre of mass on it)."""
+    if aspec.rotor_inertia is not None:
+        return float(aspec.rotor_inertia), "rotor_inertia"
+    joint = int(mech.actuator_joint[a])
+    child = joint + 1
+    if joint >= mech.n_primary:
+        return float(mech.inertia_in_link[child][2, 2]), f"axial inertia of {mech.link_names[child]}"
+    return None, "none: give rotor_inertia (the motor drives a primary link directly)"
 
 
 def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None = None,
@@ -110,12 +135,16 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
 
     # ---- motors
     motors = {}
+    reflected = motor_inertia(mech, q)
     for a, aname in enumerate(mech.actuator_names):
         aspec = spec.actuators[aname]
         limits = {k: getattr(aspec, k) for k in ("peak_torque", "continuous_torque",
                                                  "max_speed", "max_power")}
+        rotor, rotor_src = rotor_inertia(mech, a, aspec)
+        inertia = inertia_ratio(t, results.motor_torque[aname], reflected[:, a], rotor,
+                                rotor_src, aspec.max_inertia_ratio)
         r = size_motor(t, results.motor_torque[aname], results.motor_speed[aname],
-                       results.motor_power[aname], limits)
+                       results.motor_power[aname], limits, inertia)
         r["joint"] = mech.joint_names[mech.actuator_joint[a]]
         motors[aname] = r
         histories["motors"][aname] = {"torque": results.motor_torque[aname],
@@ -396,5 +425,19 @@ def motor_details(aname: str, m: dict) -> list[list[str]]:
     for k, c in m["checks"].items():
         rows.append([k, f"{_g(c['value'])} / {_g(c['limit'])}",
                      "no limit given" if c["limit"] is None else
+                     "not checked" if c["utilisation"] is None else
                      f"{_g(c['utilisation'], 100, 3)} % of the limit"])
+    inertia = m.get("inertia")
+    if inertia is not None:
+        ref = inertia["reflected"]
+        rows.append(["reflected inertia min / max / at peak torque [kg m²]",
+                     f"{_g(ref['min'])} / {_g(ref['max'])} / {_g(ref['at_peak_torque'])}",
+                     "rotor, its gears and the load, the other motors held"])
+        rows.append(["rotor inertia [kg m²]", _g(inertia["rotor_inertia"]), inertia["rotor_source"]])
+        if inertia["ratio"] is not None:
+            ra = inertia["ratio"]
+            rows.append(["load / rotor inertia min / max / at peak torque",
+                         f"{_g(ra['min'])} / {_g(ra['max'])} / {_g(ra['at_peak_torque'])}",
+                         "limit " + _g(inertia["limit"]) if inertia["limit"] is not None
+                         else "no max_inertia_ratio given"])
     return rows
