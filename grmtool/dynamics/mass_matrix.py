@@ -161,19 +161,28 @@ def _to_actuators(mech: Mechanism, M: np.ndarray | None, h: np.ndarray | None):
     return out_M, out_h
 
 
-def mass_matrix(mech: Mechanism, theta, coordinates: Coordinates = "joints") -> np.ndarray:
+def mass_matrix(mech: Mechanism, theta, coordinates: Coordinates = "joints", *,
+                engine: Literal["auto", "compiled", "numpy"] = "auto") -> np.ndarray:
     """The exact reduced mass matrix, (N, n, n), symmetric positive definite.
 
     ``coordinates="joints"``: in primary joint coordinates θ (``½ θ̇ᵀ M θ̇`` is the kinetic
     energy of every link, gears and rotors included). ``"actuators"``: in actuated joint
     angles ``Q = Aᵀ θ`` (``M_Q = A⁻¹ M A⁻ᵀ``; its diagonal is the inertia each motor
     sees with the others held). theta: (N, n) rad, or (n,) for one sample.
+    engine: "compiled" (numba, one pass per sample), "numpy" (the reference, batched
+    array code) or "auto" (compiled when numba is installed).
     """
+    from .mass_matrix_kernel import HAVE_NUMBA, mass_matrix_compiled
     theta = _as_states(mech, theta, "theta")
-    H = _tree_mass_matrix_cf(mech, theta)
-    G = mech.G
-    M = np.einsum("ja,jkn,kb->nab", G, H, G)
-    M = 0.5 * (M + M.transpose(0, 2, 1))          # exactly symmetric (round-off of the sum order)
+    if engine not in ("auto", "compiled", "numpy"):
+        raise ValueError(f"engine must be 'auto', 'compiled' or 'numpy', got {engine!r}")
+    if engine == "compiled" or (engine == "auto" and HAVE_NUMBA):
+        M = mass_matrix_compiled(mech, theta, _tree_tables(mech))
+    else:
+        H = _tree_mass_matrix_cf(mech, theta)
+        G = mech.G
+        M = np.einsum("ja,jkn,kb->nab", G, H, G, optimize=True)
+        M = 0.5 * (M + M.transpose(0, 2, 1))      # exactly symmetric (round-off of the sum order)
     if coordinates == "actuators":
         M, _ = _to_actuators(mech, M, None)
     elif coordinates != "joints":

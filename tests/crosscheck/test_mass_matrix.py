@@ -175,3 +175,17 @@ def test_mass_matrix_equals_two_step_with_unit_accelerations(path):
         e[:, k] = 1.0
         col = _motors(free, theta, np.zeros((4, n)), e) @ mech.A.T
         np.testing.assert_allclose(M[:, :, k], col, rtol=0, atol=1e-12 * np.abs(M).max())
+
+
+@pytest.mark.parametrize("path", MECHS, ids=MECH_IDS)
+def test_compiled_and_numpy_engines_agree(path):
+    """The oracles above run the default (compiled) engine; the numpy reference equals it."""
+    mech = grmtool.load_mechanism(path)
+    rng = np.random.default_rng(17)
+    theta = rng.uniform(-np.pi, np.pi, (64, mech.n_primary))
+    a = mass_matrix(mech, theta, engine="numpy")
+    b = mass_matrix(mech, theta, engine="compiled")
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-14 * np.abs(a).max())
+    assert np.array_equal(b, b.transpose(0, 2, 1))
+    with pytest.raises(ValueError, match="engine"):
+        mass_matrix(mech, theta, engine="fast")
