@@ -4,7 +4,8 @@ Pinocchio's crba on the spanning tree.
     python benchmarks/mass_matrix.py [--mechanism mechanisms/paper-3dof.yaml] [--samples 100000]
 
 Rows (best of --repeat, one core: BLAS pinned to one thread):
-- grmtool mass_matrix: M = Gᵀ H G, batched over the samples (numpy, CRBA on the tree);
+- grmtool mass_matrix: M = Gᵀ H G (CRBA on the tree), the compiled engine (numba, one
+  pass per sample; compiled once, cached) and the numpy reference (batched arrays);
 - grmtool mass_matrix, actuator coordinates: M_Q = A⁻¹ M A⁻ᵀ;
 - grmtool bias_forces: h = Gᵀ τ_tree(θ, G θ̇, 0) (reference kinematics, numpy);
 - Pinocchio crba on the spanning tree, one call per sample (H only: no Gᵀ H G, so it
@@ -71,8 +72,12 @@ def main() -> None:
             Hs = H[np.ix_(idx, idx)]
             out[s] = G.T @ Hs @ G
 
+    mass_matrix(mech, theta[:2])                 # compile (or load) the kernel once
     rows = [
-        ("grmtool mass_matrix (joints)", best_of(lambda: mass_matrix(mech, theta), args.repeat)),
+        ("grmtool mass_matrix (joints, compiled)",
+         best_of(lambda: mass_matrix(mech, theta), args.repeat)),
+        ("grmtool mass_matrix (joints, numpy)",
+         best_of(lambda: mass_matrix(mech, theta, engine="numpy"), args.repeat)),
         ("grmtool mass_matrix (actuators)",
          best_of(lambda: mass_matrix(mech, theta, "actuators"), args.repeat)),
         ("grmtool bias_forces", best_of(lambda: bias_forces(mech, theta, theta_d), args.repeat)),

@@ -191,12 +191,24 @@ def mass_matrix(mech: Mechanism, theta, coordinates: Coordinates = "joints", *,
 
 
 def tree_bias(mech: Mechanism, theta, theta_d, *, gravity: bool = True, load: bool = True,
-              load_force=None, load_moment=None) -> np.ndarray:
+              load_force=None, load_moment=None,
+              engine: Literal["auto", "compiled", "numpy"] = "auto") -> np.ndarray:
     """τ_tree (N, J) at zero acceleration: the tree joint torques of the motion G θ̇ with
     gravity and the end-effector load (the file's constant one plus optional (N, 3)
-    ``load_force``/``load_moment``), as in the two-step method's step-1 right-hand side."""
+    ``load_force``/``load_moment``), as in the two-step method's step-1 right-hand side.
+    engine "compiled" (numba; constant load only, else numpy), "numpy" (the reference)."""
+    from .mass_matrix_kernel import HAVE_NUMBA, tree_rnea_compiled
     theta = _as_states(mech, theta, "theta")
     theta_d = _as_states(mech, theta_d, "theta_d")
+    if engine not in ("auto", "compiled", "numpy"):
+        raise ValueError(f"engine must be 'auto', 'compiled' or 'numpy', got {engine!r}")
+    if (engine == "compiled" or (engine == "auto" and HAVE_NUMBA)) and load_force is None \
+            and load_moment is None:
+        zero = np.zeros(3)
+        return tree_rnea_compiled(mech, theta, theta_d, np.zeros_like(theta),
+                                  mech.gravity if gravity else zero,
+                                  mech.load_force if load else zero,
+                                  mech.load_moment if load else zero)
     if not gravity:
         mech = replace(mech, gravity=np.zeros(3))
     if not load:
@@ -211,13 +223,14 @@ def tree_bias(mech: Mechanism, theta, theta_d, *, gravity: bool = True, load: bo
 
 def bias_forces(mech: Mechanism, theta, theta_d, coordinates: Coordinates = "joints", *,
                 gravity: bool = True, load: bool = True, load_force=None,
-                load_moment=None) -> np.ndarray:
+                load_moment=None, engine: Literal["auto", "compiled", "numpy"] = "auto"
+                ) -> np.ndarray:
     """h(θ, θ̇) (N, n): Coriolis, centrifugal and gyroscopic terms of every link, gears and
     rotors included, plus gravity and the end-effector load (switch off with
     ``gravity=False``/``load=False``), so that ``M θ̈ + h = A ξ`` (joints) or
     ``M_Q Q̈ + h_Q = ξ`` (actuators) with ξ the motor torques."""
     h = tree_bias(mech, theta, theta_d, gravity=gravity, load=load, load_force=load_force,
-                  load_moment=load_moment) @ mech.G
+                  load_moment=load_moment, engine=engine) @ mech.G
     if coordinates == "actuators":
         _, h = _to_actuators(mech, None, h)
     elif coordinates != "joints":

@@ -189,3 +189,18 @@ def test_compiled_and_numpy_engines_agree(path):
     assert np.array_equal(b, b.transpose(0, 2, 1))
     with pytest.raises(ValueError, match="engine"):
         mass_matrix(mech, theta, engine="fast")
+
+
+@pytest.mark.parametrize("path", MECHS, ids=MECH_IDS)
+def test_bias_engines_agree(path, tmp_path):
+    mech, _ = _loaded(path, tmp_path, True)
+    rng = np.random.default_rng(19)
+    theta, theta_d, _ = random_motion(rng, 64, mech.n_primary)
+    for kw in ({}, {"gravity": False}, {"load": False}):
+        a = bias_forces(mech, theta, theta_d, engine="numpy", **kw)
+        b = bias_forces(mech, theta, theta_d, engine="compiled", **kw)
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-14 * np.abs(a).max())
+    # a time-varying load takes the numpy path whatever the engine
+    lf = rng.normal(0.0, 5.0, (64, 3))
+    np.testing.assert_array_equal(bias_forces(mech, theta, theta_d, load_force=lf),
+                                  bias_forces(mech, theta, theta_d, load_force=lf, engine="numpy"))
