@@ -15,7 +15,7 @@ integrator needs no tiny steps at every sample), no limits applied (exceeded ``p
 
 Tracking (:func:`simulate_tracking`): reference θ_r, θ̇_r, θ̈_r from the trajectory
 (cubic Hermite through the samples and their rates), computed-torque law in primary
-coordinates ``τ = M (θ̈_r + K_d ė̇ + K_p e) + h``, ``ξ_cmd = A⁻¹ τ``, then each motor's
+coordinates ``τ = M (θ̈_r + K_d ė + K_p e) + h`` (e = θ_r − θ), ``ξ_cmd = A⁻¹ τ``, then each motor's
 limits: ``|ξ| ≤ peak_torque``; at speed, the torque that drives the motor faster (same
 sign as its speed) fades linearly to zero over the last 5 % below ``max_speed``
 (braking torque stays available), so the motor cannot be driven past its speed limit
@@ -90,7 +90,12 @@ def accelerations(mech: Mechanism, theta: np.ndarray, theta_d: np.ndarray,
     M = mass_matrix(mech, theta) if M is None else M
     h = bias_forces(mech, theta, theta_d) if h is None else h
     rhs = motor_torque @ mech.A.T - h
-    return np.linalg.solve(M, rhs[..., None])[..., 0]
+    try:
+        return np.linalg.solve(M, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        raise TrajectoryError("the mass matrix is singular: some motion of the primary joints"
+                              " moves no inertia; give the links their mass and inertia",
+                              file=mech.source) from None
 
 
 def _check_method(method: str, rtol: float, atol: float) -> None:

@@ -163,7 +163,8 @@ def _to_actuators(mech: Mechanism, M: np.ndarray | None, h: np.ndarray | None):
 
 def mass_matrix(mech: Mechanism, theta, coordinates: Coordinates = "joints", *,
                 engine: Literal["auto", "compiled", "numpy"] = "auto") -> np.ndarray:
-    """The exact reduced mass matrix, (N, n, n), symmetric positive definite.
+    """The exact reduced mass matrix, (N, n, n), symmetric, positive definite whenever
+    every primary motion moves some inertia (a massless link chain gives a singular M).
 
     ``coordinates="joints"``: in primary joint coordinates θ (``½ θ̇ᵀ M θ̇`` is the kinetic
     energy of every link, gears and rotors included). ``"actuators"``: in actuated joint

@@ -201,6 +201,18 @@ def _cmd(*args):
 # ---------------------------------------------------------------- the table
 G45 = "  g45: {links: [m4, m5], teeth: [20, 40], carrier: base, contact: [-0.0666667, 0, -0.05]}"
 
+MASSLESS_1DOF = """\
+name: massless
+gravity: [0, 0, -9.81]
+base: base
+end_effector: arm
+links: {base: {}, arm: {}}
+joints:
+  shoulder: {parent: base, child: arm, dh: {a: 0.5, alpha: 0, d: 0, theta: 0}}
+actuators:
+  M1: {joint: shoulder}
+"""
+
 CASES: list[Case] = [
     # ---------------------------------------------------------------- mechanism file
     Case("yaml-malformed", MECH, _mech_text(("gravity: [0, 0, -9.81]", "gravity: [0, 0, -9.81")),
@@ -571,6 +583,13 @@ CASES: list[Case] = [
          "t", 4, ("t must be strictly increasing",), "Repeated or decreasing times.",
          "Fix the time column.",
          args=lambda folder, made: ["simulate", PAPER, "--torques", made, "--out", folder / "out"]),
+    Case("simulate-massless", MECH, _text("massless.yaml", MASSLESS_1DOF), None, None,
+         ("the mass matrix is singular: some motion of the primary joints moves no inertia",),
+         "`grmtool simulate` on a mechanism whose links have no mass or inertia.",
+         "Give the links their mass and inertia.", commands=("simulate",),
+         args=lambda folder, made: ["simulate", made, "--torques",
+                                    _text("motors.csv", "t,M1\n0,1\n0.1,1\n")(folder),
+                                    "--out", folder / "out"]),
     Case("simulate-no-input", CMD, lambda folder: None, "--torques", None,
          ("give exactly one of --torques (motor torques to integrate) and --track",),
          "`grmtool simulate` without (or with both of) --torques and --track.",
