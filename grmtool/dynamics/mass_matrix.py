@@ -21,7 +21,9 @@ coordinates (actuated joint angles ``Q = Aᵀ θ``): ``M_Q = A⁻¹ M A⁻ᵀ``,
   axis of the subtree's inertia-minus-load wrench (:func:`two_step.step1_rhs`), from
   :func:`kinematics.link_motion` with ``θ̈ = 0``.
 
-Nothing here is a finite difference; both are exact to round-off.
+Nothing here is a finite difference; both are exact to round-off. Both also have a
+compiled engine (numba, :mod:`mass_matrix_kernel`: the same formulas, one pass per
+sample), the default when numba is installed; ``engine="numpy"`` runs the reference.
 """
 from __future__ import annotations
 
