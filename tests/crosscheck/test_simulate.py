@@ -130,3 +130,13 @@ def test_tracking_respects_torque_and_speed_limits(tmp_path):
     assert sim.speed_limited.any()
     assert np.abs(sim.error).max() > 1e-3                          # it could not keep up
     assert 0 < SPEED_BAND < 1
+
+
+def test_progress_is_reported_and_ends_at_one():
+    mech = grmtool.load_mechanism(PAPER)
+    ref = _move(mech, duration=0.1, rate=50.0)
+    seen = []
+    sim = simulate_torques(mech, ref.t, np.zeros((ref.t.size, mech.n_actuators)),
+                           progress=seen.append)
+    assert seen and seen[-1] == 1.0 and all(0.0 <= f <= 1.0 for f in seen)
+    assert sim.info["function_evaluations"] > 0 and sim.info["method"] == "RK45"
