@@ -231,6 +231,18 @@ def _stale_trajectory(folder: Path, made: Path) -> list:
 # ---------------------------------------------------------------- the table
 G45 = "  g45: {links: [m4, m5], teeth: [20, 40], carrier: base, contact: [-0.0666667, 0, -0.05]}"
 
+MASSLESS_1DOF = """\
+name: massless
+gravity: [0, 0, -9.81]
+base: base
+end_effector: arm
+links: {base: {}, arm: {}}
+joints:
+  shoulder: {parent: base, child: arm, dh: {a: 0.5, alpha: 0, d: 0, theta: 0}}
+actuators:
+  M1: {joint: shoulder}
+"""
+
 CASES: list[Case] = [
     # ---------------------------------------------------------------- mechanism file
     Case("yaml-malformed", MECH, _mech_text(("gravity: [0, 0, -9.81]", "gravity: [0, 0, -9.81")),
@@ -625,6 +637,47 @@ CASES: list[Case] = [
          "`grmtool trajectory --end` with the wrong number of angles.",
          "Give one angle per primary joint.",
          args=_cmd("trajectory", PAPER, "--out", "{out}", "--end", "10,20")),
+    # ---------------------------------------------------------------- grmtool simulate
+    Case("simulate-torques-unknown-column", TRAJ, _text("motors.csv", "t,M1,M2,M9\n0,0,0,0\n"),
+         "M9", 1, ("unknown column 'M9'; the columns are t and the actuators (M1, M2, M3)",),
+         "A motor-torque file (`simulate --torques`) with a column that is no actuator.",
+         "Name the columns t and the actuators.",
+         args=lambda folder, made: ["simulate", PAPER, "--torques", made, "--out", folder / "out"]),
+    Case("simulate-torques-missing-column", TRAJ, _text("motors.csv", "t,M1,M2\n0,0,0\n"),
+         "M3", 1, ("missing column 'M3' (the columns are t, M1, M2, M3)",),
+         "A motor-torque file without a column for every actuator.",
+         "Add the column (0 for a motor that is off).",
+         args=lambda folder, made: ["simulate", PAPER, "--torques", made, "--out", folder / "out"]),
+    Case("simulate-torques-not-a-number", TRAJ,
+         _text("motors.csv", "t,M1,M2,M3\n0,0,0,0\n0.1,0,x,0\n"),
+         "M2", 3, ("not a number: 'x'",), "A cell of a motor-torque file that is not a number.",
+         "Write the torque in N m.",
+         args=lambda folder, made: ["simulate", PAPER, "--torques", made, "--out", folder / "out"]),
+    Case("simulate-torques-t-not-increasing", TRAJ,
+         _text("motors.csv", "t,M1,M2,M3\n0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n"),
+         "t", 4, ("t must be strictly increasing",), "Repeated or decreasing times.",
+         "Fix the time column.",
+         args=lambda folder, made: ["simulate", PAPER, "--torques", made, "--out", folder / "out"]),
+    Case("simulate-massless", MECH, _text("massless.yaml", MASSLESS_1DOF), None, None,
+         ("the mass matrix is singular: some motion of the primary joints moves no inertia",),
+         "`grmtool simulate` on a mechanism whose links have no mass or inertia.",
+         "Give the links their mass and inertia.", commands=("simulate",),
+         args=lambda folder, made: ["simulate", made, "--torques",
+                                    _text("motors.csv", "t,M1\n0,1\n0.1,1\n")(folder),
+                                    "--out", folder / "out"]),
+    Case("simulate-no-input", CMD, lambda folder: None, "--torques", None,
+         ("give exactly one of --torques (motor torques to integrate) and --track",),
+         "`grmtool simulate` without (or with both of) --torques and --track.",
+         "Give one of them.", args=_cmd("simulate", PAPER, "--out", "{out}")),
+    Case("simulate-unknown-method", CMD, lambda folder: None, "--method", None,
+         ("unknown integration method 'Euler'; use one of RK45, DOP853, Radau, BDF, LSODA",),
+         "An integration method solve_ivp does not have.", "Pick one of the list.",
+         args=_cmd("simulate", PAPER, "--track", "{good}", "--out", "{out}", "--method", "Euler")),
+    Case("simulate-bad-gain", CMD, lambda folder: None, "--kp", None,
+         ("expected one non-negative number or 3 (one per primary joint), got [1.0, 2.0]",),
+         "Tracking gains of the wrong count (or negative).",
+         "Give one gain, or one per primary joint.",
+         args=_cmd("simulate", PAPER, "--track", "{good}", "--out", "{out}", "--kp", "1,2")),
 ]
 
 IDS = [c.id for c in CASES]
