@@ -18,10 +18,14 @@ from grmtool.cli.app import app
 SPUR = Path(__file__).resolve().parents[2] / "mechanisms" / "spur-1dof.yaml"
 
 
-def ok(*args):
+EXIT = {"pass": 0, "fail": 1, "incomplete": 3}
+
+
+def run(*args):
     r = CliRunner().invoke(app, [str(a) for a in args])
-    assert r.exit_code == 0, (r.stdout, r.stderr, r.exception)
+    assert r.exit_code in EXIT.values(), (r.stdout, r.stderr, r.exception)
     return r
+
 # spur-1dof: arm zz 2.8e-2 about its com 0.2 m from the shoulder axis, mass 2 kg; pinion
 # axial 6e-5; teeth 18:90 (i = 5)
 J_ARM = 2.8e-2 + 2.0 * 0.2 ** 2
@@ -39,8 +43,9 @@ def _report(tmp_path, **actuator):
     traj = quintic(0.5, [0.0], [1.2], rate_hz=200.0)
     traj_path = tmp_path / "traj.csv"
     write_trajectory_csv(traj, traj_path, mech.primary_joint_names)
-    ok("report", mech_path, traj_path, "--out", tmp_path / "rep", "--no-plots")
+    r = run("report", mech_path, traj_path, "--out", tmp_path / "rep", "--no-plots")
     data = json.loads((tmp_path / "rep" / "report.json").read_text())
+    assert r.exit_code == EXIT[data["status"]]
     md = (tmp_path / "rep" / "report.md").read_text()
     return data["motors"]["M1"], md
 
@@ -62,12 +67,14 @@ def test_inertia_ratio_limit_fails_and_passes(tmp_path):
     m, md = _report(tmp_path / "a", max_inertia_ratio=50.0)
     assert m["checks"]["max_inertia_ratio"]["pass"] is False
     assert m["status"] == "fail" and "max_inertia_ratio exceeded" in m["reasons"]
-    m, _ = _report(tmp_path / "b", max_inertia_ratio=100.0)
+    # a motor passes only when every limit is checked: generous torque and speed limits
+    roomy = {"peak_torque": 1e3, "continuous_torque": 1e3, "max_speed": 1e3}
+    m, _ = _report(tmp_path / "b", max_inertia_ratio=100.0, **roomy)
     assert m["checks"]["max_inertia_ratio"]["pass"] is True
     assert m["checks"]["max_inertia_ratio"]["value"] == pytest.approx(ratio, rel=1e-12)
     assert m["status"] == "pass"
     # a rotor inertia given in the file overrides the link's
-    m, _ = _report(tmp_path / "c", rotor_inertia=4.0e-5, max_inertia_ratio=100.0)
+    m, _ = _report(tmp_path / "c", rotor_inertia=4.0e-5, max_inertia_ratio=100.0, **roomy)
     assert m["inertia"]["rotor_source"] == "rotor_inertia"
     assert m["inertia"]["ratio"]["max"] == pytest.approx((REFLECTED - 4.0e-5) / 4.0e-5, rel=1e-12)
     assert m["status"] == "fail"
