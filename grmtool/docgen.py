@@ -12,6 +12,7 @@ from pathlib import Path
 from pydantic import BaseModel
 
 from .schema.mechanism import MechanismSpec
+from .schema.units import DIMENSIONS, Dimension, dimension_of
 
 BEGIN = "<!-- BEGIN GENERATED: mechanism keys -->"
 END = "<!-- END GENERATED: mechanism keys -->"
@@ -34,6 +35,16 @@ def _type_name(tp) -> str:
     if isinstance(tp, type) and issubclass(tp, BaseModel):
         return f"{{…}} ({tp.__name__})"
     return getattr(tp, "__name__", str(tp))
+
+
+def _dimension(f) -> str:
+    """'length (m)', 'angle (angle_unit)', … of a number key; '—' for the others."""
+    dim = next((m.dim for m in f.metadata if isinstance(m, Dimension)), None)
+    dim = dim or dimension_of(f.annotation)
+    if dim is None:
+        return "—"
+    unit = "angle_unit" if dim == "angle" else DIMENSIONS[dim][1]
+    return f"{dim} ({unit})"
 
 
 def _models(model: type[BaseModel], seen: list) -> None:
@@ -59,12 +70,12 @@ def reference() -> str:
     for model in models:
         doc = " ".join((model.__doc__ or "").split())
         out.append(f"### {model.__name__}\n\n{doc}\n")
-        out.append("| key | type | default |\n|---|---|---|")
+        out.append("| key | type | dimension (unit of a bare number) | default |\n|---|---|---|---|")
         for name, f in model.model_fields.items():
             default = "required" if f.is_required() else repr(f.get_default(call_default_factory=True))
             if isinstance(f.get_default(), BaseModel):
                 default = "{} (all defaults)"
-            out.append(f"| `{name}` | {_type_name(f.annotation)} | {default} |")
+            out.append(f"| `{name}` | {_type_name(f.annotation)} | {_dimension(f)} | {default} |")
         out.append("")
     return "\n".join(out)
 

@@ -1,9 +1,11 @@
 """Pydantic models of the mechanism file (spec section 3).
 
 Every model is frozen and forbids unknown keys, so a typo is an error, not a silent
-default. Numbers are strict (``"20 deg"`` is rejected, so is ``.nan``). Angles are in
-the file's ``angle_unit``; they are converted to radians once, in
-:mod:`grmtool.model.compile`.
+default. Numbers are strict (``.nan`` is rejected, so is a name where a number belongs);
+a number may carry its unit as a string (``"20 deg"``, ``"2 mm"``), converted on
+validation by :mod:`.units`, which also applies the ``units:`` block. The validated spec
+holds SI numbers, and angles in the file's ``angle_unit``; those are converted to
+radians once, in :mod:`grmtool.model.compile`.
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ from typing import Annotated, Literal
 from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field,
                       model_validator)
 
+from .units import BLOCK_DIMENSIONS, CURRENT, block_factor, context_of, quantity
 from .sizing import (Finish, GearFactorsSpec, MaterialSpec, MomentBearingSpec,
                      RadialBearingSpec, SizingSpec)
 
@@ -19,6 +22,19 @@ from .sizing import (Finish, GearFactorsSpec, MaterialSpec, MomentBearingSpec,
 Finite = Annotated[float, Field(allow_inf_nan=False), AfterValidator(float)]
 NonNegative = Annotated[float, Field(allow_inf_nan=False, ge=0), AfterValidator(float)]
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+
+
+def Q(dim: str, **constraints):
+    """A finite number key of dimension ``dim`` (see :mod:`.units`): a bare number in the
+    canonical unit, or a string with its unit."""
+    return Annotated[(float, Field(allow_inf_nan=False, **constraints), *quantity(dim),
+                      AfterValidator(float))]
+
+
+def QVec3(dim: str):
+    return Annotated[list[Q(dim)], Field(min_length=3, max_length=3)]
+
+
 def _name_text(value):
     """A name written like a number with an exponent (``1e3``) is the text as written."""
     from .yamlio import TextFloat
@@ -40,14 +56,14 @@ class InertiaSpec(_Strict):
     diag(I, I, J).
     """
 
-    xx: Finite | None = None
-    yy: Finite | None = None
-    zz: Finite | None = None
-    xy: Finite = 0.0
-    xz: Finite = 0.0
-    yz: Finite = 0.0
-    axial: Finite | None = None
-    transverse: Finite | None = None
+    xx: Q("inertia") | None = None
+    yy: Q("inertia") | None = None
+    zz: Q("inertia") | None = None
+    xy: Q("inertia") = 0.0
+    xz: Q("inertia") = 0.0
+    yz: Q("inertia") = 0.0
+    axial: Q("inertia") | None = None
+    transverse: Q("inertia") | None = None
 
     @model_validator(mode="after")
     def _one_form(self) -> "InertiaSpec":
@@ -79,8 +95,8 @@ class InertiaSpec(_Strict):
 class LinkSpec(_Strict):
     """A rigid link: mass (kg), centre of mass (m) and inertia in the link frame."""
 
-    mass: NonNegative = 0.0
-    com: Vec3 = [0.0, 0.0, 0.0]
+    mass: Q("mass", ge=0) = 0.0
+    com: QVec3("length") = [0.0, 0.0, 0.0]
     inertia: InertiaSpec = InertiaSpec()
 
 
@@ -92,10 +108,10 @@ class DHSpec(_Strict):
     joint it is constant.
     """
 
-    a: Finite = 0.0
-    alpha: Finite = 0.0
-    d: Finite = 0.0
-    theta: Finite = 0.0
+    a: Q("length") = 0.0
+    alpha: Q("angle") = 0.0
+    d: Q("length") = 0.0
+    theta: Q("angle") = 0.0
 
 
 class BearingSpec(_Strict):
@@ -104,10 +120,10 @@ class BearingSpec(_Strict):
     ``moment`` bearing or a ``pair`` of radial bearings, the target ``life_hours`` and the
     required ``static_safety`` s0 (defaults from ``sizing``)."""
 
-    offset: Finite = 0.0
+    offset: Q("length") = 0.0
     moment: MomentBearingSpec | None = None
     pair: Annotated[list[RadialBearingSpec], Field(min_length=2, max_length=2)] | None = None
-    life_hours: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
+    life_hours: Q("time", gt=0) | None = None
     static_safety: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
 
     @model_validator(mode="after")
@@ -143,10 +159,10 @@ class GearSpec(_Strict):
     links: Annotated[list[Name], Field(min_length=2, max_length=2)]
     teeth: Annotated[list[Annotated[int, Field(ge=1)]], Field(min_length=2, max_length=2)]
     carrier: Name
-    contact: Vec3
-    pressure_angle: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
-    module: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
-    face_width: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
+    contact: QVec3("length")
+    pressure_angle: Q("angle", gt=0) | None = None
+    module: Q("length", gt=0) | None = None
+    face_width: Q("length", gt=0) | None = None
     material: MaterialSpec | None = None
     material_k: MaterialSpec | None = None
     quality: Annotated[int, Field(ge=6, le=11)] | None = None
@@ -160,17 +176,17 @@ class ActuatorSpec(_Strict):
     latter against the RMS torque), ``max_speed`` (rad/s) and ``max_power`` (W)."""
 
     joint: Name
-    peak_torque: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
-    continuous_torque: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
-    max_speed: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
-    max_power: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
+    peak_torque: Q("torque", gt=0) | None = None
+    continuous_torque: Q("torque", gt=0) | None = None
+    max_speed: Q("speed", gt=0) | None = None
+    max_power: Q("power", gt=0) | None = None
 
 
 class PayloadSpec(_Strict):
     """A rigid body fixed to the end effector, in the end effector's frame."""
 
-    mass: NonNegative = 0.0
-    com: Vec3 = [0.0, 0.0, 0.0]
+    mass: Q("mass", ge=0) = 0.0
+    com: QVec3("length") = [0.0, 0.0, 0.0]
     inertia: InertiaSpec = InertiaSpec()
 
 
@@ -178,9 +194,43 @@ class LoadSpec(_Strict):
     """A constant force at ``point`` plus a free couple, applied to the end effector by
     the environment, in the end effector's frame (N, N m, m)."""
 
-    force: Vec3 = [0.0, 0.0, 0.0]
-    moment: Vec3 = [0.0, 0.0, 0.0]
-    point: Vec3 = [0.0, 0.0, 0.0]
+    force: QVec3("force") = [0.0, 0.0, 0.0]
+    moment: QVec3("torque") = [0.0, 0.0, 0.0]
+    point: QVec3("length") = [0.0, 0.0, 0.0]
+
+
+def _block_unit(dim: str):
+    def check(text: str | None) -> str | None:
+        if text is not None:
+            block_factor(text, dim)
+        return text
+    return AfterValidator(check)
+
+
+def _block_angle(unit: str | None) -> str | None:
+    declared = CURRENT.get().declared_angle_unit
+    if unit is not None and declared is not None and declared != unit:
+        raise ValueError(f"'{unit}' disagrees with angle_unit: {declared}; give the angle"
+                         " unit once")
+    return unit
+
+
+class UnitsSpec(_Strict):
+    """What a bare number means, per dimension (each key sets its own dimension only:
+    ``length: mm`` leaves inertias in kg m^2 and gravity in m/s^2). ``angle`` is another
+    spelling of ``angle_unit``. Any number may also carry its own unit as a string
+    (``"2 mm"``, ``"3000 rpm"``), whatever this block says."""
+
+    length: Annotated[str, _block_unit("length")] | None = None
+    angle: Annotated[Literal["deg", "rad"], AfterValidator(_block_angle)] | None = None
+    mass: Annotated[str, _block_unit("mass")] | None = None
+    inertia: Annotated[str, _block_unit("inertia")] | None = None
+    force: Annotated[str, _block_unit("force")] | None = None
+    torque: Annotated[str, _block_unit("torque")] | None = None
+    stress: Annotated[str, _block_unit("stress")] | None = None
+    speed: Annotated[str, _block_unit("speed")] | None = None
+    power: Annotated[str, _block_unit("power")] | None = None
+    acceleration: Annotated[str, _block_unit("acceleration")] | None = None
 
 
 class MechanismSpec(_Strict):
@@ -189,7 +239,8 @@ class MechanismSpec(_Strict):
     name: Name
     description: str = ""
     angle_unit: Literal["deg", "rad"] = "deg"
-    gravity: Vec3 = [0.0, 0.0, -9.81]
+    units: UnitsSpec | None = None
+    gravity: QVec3("acceleration") = [0.0, 0.0, -9.81]
     base: Name
     end_effector: Name
     links: dict[Name, LinkSpec]
@@ -199,3 +250,18 @@ class MechanismSpec(_Strict):
     payload: PayloadSpec | None = None
     load: LoadSpec | None = None
     sizing: SizingSpec | None = None
+
+    @model_validator(mode="wrap")
+    @classmethod
+    def _in_units(cls, data, handler):
+        """Validate with the file's units in force (bare numbers, unit strings)."""
+        ctx = context_of(data)
+        if (isinstance(data, dict) and "angle_unit" not in data
+                and isinstance(data.get("units"), dict)
+                and data["units"].get("angle") in ("deg", "rad")):
+            data = {**data, "angle_unit": data["units"]["angle"]}
+        token = CURRENT.set(ctx)
+        try:
+            return handler(data)
+        finally:
+            CURRENT.reset(token)

@@ -10,10 +10,18 @@ from __future__ import annotations
 
 from typing import Annotated, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+
+from .units import quantity
 
 Positive = Annotated[float, Field(allow_inf_nan=False, gt=0)]
 Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+def Q(dim: str, **constraints):
+    """A finite number key of dimension ``dim`` (see :mod:`.units`)."""
+    return Annotated[(float, Field(allow_inf_nan=False, **constraints), *quantity(dim),
+                      AfterValidator(float))]
 
 MATERIAL_PRESETS = ("through-hardened", "carburized", "nitrided", "aluminium", "pom", "nylon")
 MaterialPreset = Literal["through-hardened", "carburized", "nitrided", "aluminium", "pom",
@@ -35,9 +43,9 @@ class MaterialSpec(_Strict):
     preset: MaterialPreset | None = None
     hardness: Annotated[float, Field(allow_inf_nan=False, ge=100, le=700)] | None = None
     grade: Literal[1, 2] = 1
-    bending_allowable: Positive | None = None
-    contact_allowable: Positive | None = None
-    elastic_modulus: Positive | None = None
+    bending_allowable: Q("stress", gt=0) | None = None
+    contact_allowable: Q("stress", gt=0) | None = None
+    elastic_modulus: Q("stress", gt=0) | None = None
     poisson: Annotated[float, Field(allow_inf_nan=False, ge=0, lt=0.5)] | None = None
 
     @model_validator(mode="after")
@@ -79,9 +87,9 @@ class MomentBearingSpec(_Strict):
     and optionally its number of rolling elements (for the critical swing)."""
 
     type: Literal["crossed-roller", "four-point-contact"]
-    pitch_diameter: Positive
-    C: Positive
-    C0: Positive
+    pitch_diameter: Q("length", gt=0)
+    C: Q("force", gt=0)
+    C0: Q("force", gt=0)
     elements: Annotated[int, Field(ge=3)] | None = None
 
 
@@ -92,10 +100,10 @@ class RadialBearingSpec(_Strict):
     bearing takes the axial load (exactly one of the pair)."""
 
     type: Literal["deep-groove", "angular-contact", "tapered-roller", "cylindrical-roller"]
-    at: Finite
-    C: Positive
-    C0: Positive
-    angle: Positive | None = None
+    at: Q("length")
+    C: Q("force", gt=0)
+    C0: Q("force", gt=0)
+    angle: Q("angle", gt=0) | None = None
     f0: Positive | None = None
     locating: bool = False
     elements: Annotated[int, Field(ge=3)] | None = None
@@ -121,7 +129,7 @@ class SizingSpec(_Strict):
     the gear load equivalence, the default gear quality number Q_v, tooth finish and
     mounting, and the flank-load ratio above which bending counts as reversed."""
 
-    life_hours: Positive = 20000.0
+    life_hours: Q("time", gt=0) = 20000.0
     static_safety: Positive = 2.0
     bending_safety: Positive = 1.5
     contact_safety: Positive = 1.2

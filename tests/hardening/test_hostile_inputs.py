@@ -27,6 +27,7 @@ from hardening_helpers import (PAPER, PAPER_TEXT, SPUR, line_of, mutate, one_err
                                run_script, snapshot)
 
 P = PAPER_TEXT
+SIZED_TEXT = (PAPER.parent / "paper-3dof-sized.yaml").read_text(encoding="utf-8")
 MECH = "mechanism file"
 TRAJ = "trajectory file"
 OUT = "output folder"
@@ -232,9 +233,24 @@ CASES: list[Case] = [
                             " 'tag:yaml.org,2002:python/name:os.system'",),
          "A YAML tag on a value that the safe loader does not construct.", "Delete the tag."),
     Case("unknown-key", MECH, _mech_text(("angle_unit: deg", "angle_units: deg")),
-         "angle_units", "angle_units:", ("unknown key 'angle_units' (a typo?)",),
-         "A key that is not in the format (a typo is never ignored).",
-         "Fix the spelling; `grmtool schema` lists the valid keys."),
+         "angle_units", "angle_units:", ("unknown key 'angle_units' (did you mean 'angle_unit'?)",),
+         "A key that is not in the format (a typo is never ignored); the nearest valid key"
+         " is suggested.", "Fix the spelling; `grmtool schema` lists the valid keys."),
+    Case("unknown-key-no-match", MECH, _mech_text(("angle_unit: deg", "colour: red\nangle_unit: deg")),
+         "colour", "colour:", ("unknown key 'colour' (a typo?)",),
+         "A key that is not in the format and near no valid key.",
+         "Delete it; `grmtool schema` lists the valid keys."),
+    Case("unknown-key-for-required", MECH,
+         _mech_text(("{parent: column, child: upper,", "{perant: column, child: upper,")),
+         "joints.shoulder.perant", "  shoulder:",
+         ("unknown key 'perant' (did you mean 'parent'? it is required and missing);"
+          " see `grmtool schema` for the valid keys",),
+         "A misspelt required key: reported as the typo it is, not only as the missing key.",
+         "Fix the spelling."),
+    Case("unknown-key-sizing", MECH, _text("mech.yaml", mutate(SIZED_TEXT, ("face_width: 0.020", "face_widht: 0.020"))),
+         "gears.g41.face_widht", "face_widht",
+         ("unknown key 'face_widht' (did you mean 'face_width'?)",),
+         "A misspelt sizing key.", "Fix the spelling."),
     Case("missing-key", MECH,
          _mech_text(("end_effector: hand              # the chain runs base -> ... -> hand\n", "")),
          "end_effector", "name: paper-3dof", ("required key 'end_effector' is missing",),
@@ -245,12 +261,32 @@ CASES: list[Case] = [
     Case("wrong-type-list", MECH, _mech_text(("teeth: [20, 80]", "teeth: 20")),
          "gears.g41.teeth", "  g41:", ("Input should be a valid list, got int 20",),
          "A single value where a list belongs.", "Write the list, e.g. teeth: [20, 80]."),
-    Case("units-in-string", MECH, _mech_text(("alpha: 90, d: 0.40", "alpha: 20 deg, d: 0.40")),
-         "joints.waist.dh.alpha", "  waist:",
-         ("Input should be a valid number, got str '20 deg'",
-          "(numbers carry no units in a mechanism file: SI, angles per angle_unit)"),
-         "A number written with its unit, which YAML reads as text.",
-         "Drop the unit: lengths in m, masses in kg, angles in the file's angle_unit."),
+    Case("unit-of-wrong-dimension", MECH,
+         _mech_text(("pressure_angle: 20}\n  g67", "pressure_angle: 20 kg}\n  g67")),
+         "gears.g52.pressure_angle", "  g52:",
+         ("'20 kg' is a mass, but pressure_angle needs an angle (deg or rad)",),
+         "A number with a unit of another dimension than its key's (docs/formats.md gives"
+         " each key's dimension).", "Write the value in a unit of the key's dimension."),
+    Case("unit-unknown", MECH, _mech_text(("d: 0.40", "d: 0.40 meterz")),
+         "joints.waist.dh.d", "  waist:",
+         ("cannot read '0.40 meterz' as a number with a unit (e.g. '2 mm', '3000 rpm');"
+          " d needs a length (m, or e.g. mm, cm, in)",),
+         "A unit grmtool does not know (a typo).", "Fix the unit: m, mm, kg, g, deg, rpm, N m, MPa, …"),
+    Case("speed-without-angle", MECH,
+         _text("mech.yaml", mutate(SIZED_TEXT, ("max_speed: 10,", "max_speed: 3000 1/min,"))),
+         "actuators.M1.max_speed", "  M1:",
+         ("'3000 1/min' is of dimension 1 / [time], but max_speed needs a speed (rad/s, or"
+          " e.g. rpm, deg/s, rev/s) ('Hz' and '1/min' name no angle: write rpm, rev/s or rad/s)",),
+         "A speed per minute or in Hz names no angle, so it is ambiguous (rev or rad?).",
+         "Write rpm, rev/s, deg/s or rad/s."),
+    Case("units-block-wrong-dimension", MECH,
+         _mech_text(("angle_unit: deg", "angle_unit: deg\nunits: {length: kg}")),
+         "units.length", "units:", ("'kg' is a mass, not a length (m, or e.g. mm, cm, in)",),
+         "A `units:` entry of another dimension than its key.", "Give a unit of that dimension."),
+    Case("units-block-angle-disagrees", MECH,
+         _mech_text(("angle_unit: deg", "angle_unit: deg\nunits: {angle: rad}")),
+         "units.angle", "units:", ("'rad' disagrees with angle_unit: deg; give the angle unit once",),
+         "`units.angle` and `angle_unit` both given, and different.", "Keep one of them."),
     Case("nan", MECH, _mech_text(("mass: 4.0", "mass: .nan")),
          "links.upper.mass", "  upper:", ("must be a finite number (no NaN or infinity)",),
          "NaN (.nan) or infinity (.inf) as a value.", "Write the finite value."),

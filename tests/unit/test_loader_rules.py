@@ -57,7 +57,8 @@ G45 = "  g45: {links: [m4, m5], teeth: [20, 40], carrier: base, contact: [-0.066
 CASES = [
     # ---- schema: keys, types, numbers
     pytest.param([("angle_unit: deg", "angle_units: deg")], "angle_units", "angle_units:",
-                 ["unknown key 'angle_units'", "typo"], id="unknown-key-top-level"),
+                 ["unknown key 'angle_units' (did you mean 'angle_unit'?)"],
+                 id="unknown-key-top-level"),
     pytest.param([("pressure_angle: 20}\n  g67", "pressure_angel: 20}\n  g67")],
                  "gears.g52.pressure_angel", "  g52:", ["unknown key 'pressure_angel'"],
                  id="unknown-key-nested"),
@@ -72,9 +73,10 @@ CASES = [
                  ["valid integer", "20.5"], id="wrong-type-list-item"),
     pytest.param([("angle_unit: deg", "angle_unit: degrees")], "angle_unit", "angle_unit:",
                  ["'deg' or 'rad'"], id="wrong-value-angle-unit"),
-    pytest.param([("alpha: 0,  d: 0,     theta: 0}}\n  elbow", "alpha: 20 deg,  d: 0, theta: 0}}\n  elbow")],
+    pytest.param([("alpha: 0,  d: 0,     theta: 0}}\n  elbow", "alpha: 20 kg,  d: 0, theta: 0}}\n  elbow")],
                  "joints.shoulder.dh.alpha", "  shoulder:",
-                 ["got str '20 deg'", "numbers carry no units"], id="number-with-units"),
+                 ["'20 kg' is a mass, but alpha needs an angle (deg or rad)"],
+                 id="number-with-wrong-unit"),
     pytest.param([("mass: 4.0", "mass: .nan")], "links.upper.mass", "  upper:",
                  ["finite number", "NaN"], id="nan"),
     pytest.param([("d: 0.40", "d: -.inf")], "joints.waist.dh.d", "  waist:",
