@@ -23,6 +23,9 @@ MAX_TEETH = 100_000
 MAX_MAGNITUDE = 1e9     # of a number that enters the dynamics (SI): larger is a typo or a unit
 SINGULAR_COND = 1e12
 WARN_COND = 1e8
+MAX_REACH = 10.0        # m: no robot reaches further from its base frame; beyond, a unit slip
+BIG_PITCH_RADIUS = 1.0  # m: a gear this large in a robot is a unit slip, named with its entries
+BIG_LENGTH = 0.5        # m: D-H lengths this large are named as the likely cause of the two
 
 
 class _Context:
@@ -68,6 +71,84 @@ def _check_magnitudes(ctx: _Context) -> None:
             raise ctx.fail(path, f"{v:g} is too large: numbers that enter the dynamics are at"
                            f" most {MAX_MAGNITUDE:g} in size (SI units: m, kg, kg m^2, N;"
                            " angles in the file's angle_unit)")
+
+
+# ---------------------------------------------------------------- unit slips
+def _dh_entries(ctx: _Context, joints, keys=("a", "d")) -> list[tuple[tuple, float]]:
+    return [(("joints", j, "dh", k), getattr(ctx.spec.joints[j].dh, k)) for j in joints
+            for k in keys]
+
+
+def _named(entries: list[tuple[tuple, float]], unit: str = "m") -> str:
+    return ", ".join(f"{key_path(p)} = {v:g}{' ' + unit if unit else ''}" for p, v in entries)
+
+
+def _length_hint(entries: list[tuple[tuple, float]]) -> str:
+    big = sorted((e for e in entries if abs(e[1]) >= BIG_LENGTH), key=lambda e: -abs(e[1]))[:4]
+    if not big:
+        return ""
+    v = big[0][1]
+    return (f"{_named(big)} put it there; lengths are in m: for mm write e.g."
+            f" '{v:g} mm' (or set units: {{length: mm}})")
+
+
+def _check_reach(ctx: _Context, T: np.ndarray, order: list[str], joint_of: dict[str, str]) -> None:
+    """A mechanism whose frames reach beyond MAX_REACH from the base is a unit slip (mm
+    typed in a file in m): refused, naming the D-H lengths that put it there."""
+    reach = np.linalg.norm(T[:, :3, 3], axis=1)
+    far = int(np.argmax(reach))
+    if reach[far] <= MAX_REACH:
+        return
+    entries = _dh_entries(ctx, [joint_of[x] for x in order[1:]])
+    big = sorted(entries, key=lambda e: -abs(e[1]))
+    hint = _length_hint(entries) or f"{_named(big[:3])} put it there"
+    raise ctx.fail(big[0][0], f"the mechanism reaches {reach[far]:.4g} m from the base frame"
+                   f" (link '{order[far]}' at zero joint angles), more than a robot can"
+                   f" ({MAX_REACH:g} m): {hint}")
+
+
+def _pitch_hint(ctx, parent, order, joint_of, j: int, k: int, path: tuple, contact) -> str:
+    """The D-H lengths and contact coordinates of metres that place a gear pair's axes."""
+    joints = []
+    for link in (j, k):
+        up, down = tree_path(parent, 0, link)
+        joints += [joint_of[order[x + 1]] for x in up + down if joint_of[order[x + 1]] not in joints]
+    entries = _dh_entries(ctx, joints) + [(path + ("contact", i), v) for i, v in enumerate(contact)]
+    return _length_hint(entries)
+
+
+def _angle_slips(ctx: _Context) -> list[tuple[tuple, float, str]]:
+    """D-H angles (and pressure angles) that look written in the other angle unit: in a
+    file in degrees, a fraction that is within 0.002 of a multiple of 15 degrees in radians
+    (-1.5708 for -90); in a file in radians, a whole multiple of 15 beyond 2 pi (90 for
+    pi/2). (path, value, what it likely meant)."""
+    out = []
+    deg = ctx.spec.angle_unit == "deg"
+    items = [(("joints", j, "dh", k), getattr(js.dh, k)) for j, js in ctx.spec.joints.items()
+             for k in ("alpha", "theta")]
+    items += [(("gears", g, "pressure_angle"), gs.pressure_angle)
+              for g, gs in (ctx.spec.gears or {}).items() if gs.pressure_angle is not None]
+    step = np.pi / 12
+    for path, v in items:
+        if deg and v != round(v) and 0 < abs(v) <= 2 * np.pi + 0.01:
+            k = round(v / step)
+            if k != 0 and abs(v - k * step) < 2e-3:
+                out.append((path, v, f"{k * 15:g} degrees written in radians"))
+        elif not deg and abs(v) > 2 * np.pi + 1e-9 and v == round(v) and v % 15 == 0:
+            out.append((path, v, f"{v:g} degrees ({np.deg2rad(v):.5g} rad)"))
+    return out
+
+
+def _angle_hint(ctx: _Context) -> str:
+    slips = _angle_slips(ctx)
+    if not slips:
+        return ""
+    unit = "degrees" if ctx.spec.angle_unit == "deg" else "radians"
+    first = slips[0]
+    fix = (f"write {first[1] * 180 / np.pi:.4g}, or '{first[1]:g} rad'" if unit == "degrees"
+           else f"write {np.deg2rad(first[1]):.5g}, or '{first[1]:g} deg'")
+    return ("likely cause: " + ", ".join(f"{key_path(p)} = {v:g} ({what}?)" for p, v, what in slips)
+            + f" in a file whose angles are in {unit} (angle_unit: {ctx.spec.angle_unit}); {fix}")
 
 
 # ---------------------------------------------------------------- structure
@@ -265,7 +346,7 @@ def _gear_axis(ctx, path, parent, labels, joint_lines, carrier: int, link: int,
     return axis, coefs
 
 
-def _gears(ctx, order, parent, labels, joint_lines, T, scale):
+def _gears(ctx, order, parent, labels, joint_lines, T, scale, joint_of=None, warnings=None):
     spec = ctx.spec
     gears = spec.gears or {}
     index = {name: i for i, name in enumerate(order)}
@@ -289,7 +370,17 @@ def _gears(ctx, order, parent, labels, joint_lines, T, scale):
         try:
             g = mesh_geometry(axis_j, axis_k, contact_world, tuple(gear.teeth), 1e-9 * scale)
         except GeometryError as exc:
-            raise ctx.fail(base + (exc.key,), str(exc)) from None
+            radius = max(np.linalg.norm(contact_world - a.point - np.dot(contact_world - a.point,
+                                                                       a.direction) * a.direction)
+                         for a in (axis_j, axis_k))
+            hint = (_pitch_hint(ctx, parent, order, joint_of, j, k, base, gear.contact)
+                    if joint_of is not None and radius > BIG_PITCH_RADIUS else "")
+            raise ctx.fail(base + (exc.key,), str(exc) + (f"; a pitch radius of {radius:.4g} m:"
+                                                           f" {hint}" if hint else "")) from None
+        if warnings is not None and joint_of is not None and max(g.radius_j, g.radius_k) > BIG_PITCH_RADIUS:
+            hint = _pitch_hint(ctx, parent, order, joint_of, j, k, base, gear.contact)
+            warnings.append(f"gear pair {gname} has a pitch radius of"
+                            f" {max(g.radius_j, g.radius_k):.4g} m" + (f": {hint}" if hint else ""))
         phi = (gear.pressure_angle * ctx.to_rad if gear.pressure_angle is not None
                else np.deg2rad(DEFAULT_PRESSURE_ANGLE_DEG))
         if not 0 < phi < np.deg2rad(45):
@@ -346,6 +437,23 @@ def _null_names(M: np.ndarray, names: list[str]) -> str:
     return ", ".join(names[i] for i in np.nonzero(np.abs(v) > 1e-6 * np.abs(v).max())[0])
 
 
+def _dependent_pairs(C: np.ndarray, actuator_joint: np.ndarray, names) -> list[str]:
+    """Gear pairs whose rows are dependent on the motion no motor sees: with the actuated
+    joints held, [C; E] x = 0 has a solution x (E selects the actuated joints); the pairs
+    whose rows involve the joints x turns are the ones that fail to fix it (their rows,
+    restricted to those joints, are linearly dependent)."""
+    E = np.zeros((len(actuator_joint), C.shape[1]))
+    E[np.arange(len(actuator_joint)), actuator_joint] = 1.0
+    M = np.vstack([C, E])
+    if C.shape[0] == 0:
+        return []
+    _, _, vt = np.linalg.svd(M)
+    x = vt[-1]
+    moving = np.abs(x) > 1e-6 * np.abs(x).max()
+    rows = np.abs(C[:, moving]).max(axis=1) > 1e-9 if moving.any() else np.zeros(len(C), bool)
+    return [names[i] for i in np.nonzero(rows)[0]]
+
+
 def _structure(ctx, n, order, joint_names, gs, rows, actuator_joint, actuator_names):
     J = len(joint_names)
     s = J - n
@@ -374,9 +482,14 @@ def _structure(ctx, n, order, joint_names, gs, rows, actuator_joint, actuator_na
     cond = np.linalg.cond(A)
     if not np.isfinite(cond) or cond > SINGULAR_COND:
         undriven = _null_names(A.T, list(joint_names[:n]))
+        pairs = _dependent_pairs(C, actuator_joint, gs.names)
+        cause = (f"; the rows of gear pairs {', '.join(pairs)} are dependent: a contact point"
+                 " on the wrong side of its axes (both contact points of a differential on the"
+                 " same side) is the usual cause; check their contact points, else"
+                 if pairs else ";")
         raise ctx.fail(("actuators",), f"the structure matrix is singular: no actuator drives"
                        f" primary joint(s) {undriven} independently (a motion of them moves no"
-                       " motor); move or add an actuator")
+                       f" motor){cause} move or add an actuator")
     if cond > WARN_COND:
         warnings.append(f"the structure matrix is nearly singular (condition number {cond:.3g})")
     return B, G, A, warnings
@@ -386,6 +499,19 @@ def _structure(ctx, n, order, joint_names, gs, rows, actuator_joint, actuator_na
 def compile_mechanism(spec: MechanismSpec, lines: LineMap | None = None,
                       file: str | None = None) -> Mechanism:
     """Check the loader rules and compile a validated spec into a :class:`Mechanism`."""
+    try:
+        return _compile(spec, lines, file)
+    except MechanismError as exc:
+        # a geometric or structural rule broken by an angle in the other unit: say so
+        hint = (_angle_hint(_Context(spec, lines, file))
+                if (exc.key or "").startswith(("gears", "actuators")) else "")
+        if not hint:
+            raise
+        raise MechanismError(f"{exc.message}; {hint}", file=exc.file, key=exc.key,
+                             line=exc.line) from None
+
+
+def _compile(spec: MechanismSpec, lines: LineMap | None, file: str | None) -> Mechanism:
     ctx = _Context(spec, lines, file)
     _check_magnitudes(ctx)
     order, n, joint_of, parent_of = _order_links(ctx)
@@ -396,6 +522,7 @@ def compile_mechanism(spec: MechanismSpec, lines: LineMap | None = None,
     mass, com, inertia = _mass_properties(ctx, order, n)
     theta_offset, rx, p_child, fixed_rot, fixed_origin = _frames(ctx, order, n, joint_of)
     T = _reference_pose(parent, n, theta_offset, rx, p_child, fixed_rot, fixed_origin)
+    _check_reach(ctx, T, order, joint_of)
     scale = max(1.0, float(np.abs(T[:, :3, 3]).max()))
     jlines = _joint_lines(T, parent, n)
     labels = axis_labels(jlines, list(parent[1:]), list(range(1, L)), 1e-9 * scale)
@@ -420,8 +547,14 @@ def compile_mechanism(spec: MechanismSpec, lines: LineMap | None = None,
                        " has one actuator per primary joint")
     act_joint = np.array(act_joint, dtype=int)
 
-    gs, rows, mesh_points, mesh_frames = _gears(ctx, order, parent, labels, jlines, T, scale)
+    big_gears: list[str] = []
+    gs, rows, mesh_points, mesh_frames = _gears(ctx, order, parent, labels, jlines, T, scale,
+                                                joint_of, big_gears)
     B, G, A, warnings = _structure(ctx, n, order, joint_names, gs, rows, act_joint, act_names)
+    warnings += big_gears
+    slip = _angle_hint(ctx)
+    if slip:
+        warnings.append(slip.replace("likely cause: ", "an angle may be in the wrong unit: ", 1))
     for u in range(gs.count):
         r = min(gs.radius_j[u], gs.radius_k[u])
         if r < 1e-3:

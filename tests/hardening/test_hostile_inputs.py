@@ -28,6 +28,8 @@ from hardening_helpers import (PAPER, PAPER_TEXT, SPUR, line_of, mutate, one_err
 
 P = PAPER_TEXT
 SIZED_TEXT = (PAPER.parent / "paper-3dof-sized.yaml").read_text(encoding="utf-8")
+SPUR_TEXT = SPUR.read_text(encoding="utf-8")
+BENDIX_TEXT = (PAPER.parent / "bendix-wrist.yaml").read_text(encoding="utf-8")
 MECH = "mechanism file"
 TRAJ = "trajectory file"
 OUT = "output folder"
@@ -298,6 +300,43 @@ CASES: list[Case] = [
          ("4e+40 is too large: numbers that enter the dynamics are at most 1e+09 in size",),
          "A mass, length, inertia, gravity or load beyond 1e9 (SI): a typo or a wrong unit;"
          " such values would overflow to inf or NaN loads.", "Fix the value or its unit."),
+    Case("mm-in-a-metre-file", MECH,
+         _text("mech.yaml", mutate(SPUR_TEXT, ("dh: {a: 0.4,   alpha: 0, d: 0,",
+                                               "dh: {a: 60,   alpha: 0, d: 60,"))),
+         "joints.shoulder.dh.a", "  shoulder:",
+         ("the mechanism reaches 84.85 m from the base frame (link 'arm' at zero joint"
+          " angles), more than a robot can (10 m): joints.shoulder.dh.a = 60 m,"
+          " joints.shoulder.dh.d = 60 m put it there; lengths are in m: for mm write e.g."
+          " '60 mm' (or set units: {length: mm})",),
+         "Lengths typed in mm in a file in m: the frames reach beyond 10 m from the base.",
+         "Write the unit (`a: 60 mm`), set `units: {length: mm}`, or convert to m."),
+    Case("pitch-radius-of-metres", MECH, _mech_text(("dh: {a: 0.50,", "dh: {a: 5,   ")),
+         "gears.g67.teeth", "  g67:",
+         ("a pitch radius of 4.54 m: joints.shoulder.dh.a = 5 m put it there; lengths are in"
+          " m: for mm write e.g. '5 mm' (or set units: {length: mm})",),
+         "A length in the wrong unit (or a slipped digit) gives a gear metres across; the"
+         " D–H and contact entries of metres that place the pair are named.",
+         "Fix the named entry."),
+    Case("radian-angle-in-a-degree-file", MECH,
+         _text("mech.yaml", mutate(BENDIX_TEXT, ("j1: {parent: base,  child: roll1, dh: {a: 0, alpha: -90,",
+                                                 "j1: {parent: base,  child: roll1, dh: {a: 0, alpha: -1.5708,"))),
+         "gears.g56.teeth", "  g56:",
+         ("likely cause: joints.j1.dh.alpha = -1.5708 (-90 degrees written in radians?) in a"
+          " file whose angles are in degrees (angle_unit: deg); write -90, or '-1.5708 rad'",),
+         "An angle written in radians in a file in degrees: the frames turn by 1.57° instead"
+         " of 90°, and a gear pair no longer meshes.",
+         "Write the angle in degrees, or with its unit (`alpha: -1.5708 rad`)."),
+    Case("differential-contacts-on-one-side", MECH,
+         _text("mech.yaml", mutate(BENDIX_TEXT, ("contact: [0, -0.018, 0.015]", "contact: [0, 0.018, 0.015]"))),
+         "actuators", "actuators:",
+         ("the structure matrix is singular: no actuator drives primary joint(s) j2, j3"
+          " independently (a motion of them moves no motor); the rows of gear pairs g63, g83"
+          " are dependent: a contact point on the wrong side of its axes (both contact points"
+          " of a differential on the same side) is the usual cause; check their contact"
+          " points, else move or add an actuator",),
+         "Both output pairs of a bevel differential mesh on the same side of the output gear,"
+         " so they impose one constraint twice and a motion of the wrist moves no motor.",
+         "Put the contact points on opposite sides (here `g83: contact: [0, -0.018, 0.015]`)."),
     Case("negative-mass", MECH, _mech_text(("mass: 4.0", "mass: -4.0")),
          "links.upper.mass", "  upper:",
          ("Input should be greater than or equal to 0, got -4.0",),
