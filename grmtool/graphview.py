@@ -58,6 +58,8 @@ def graph_data(mech: Mechanism) -> dict:
     return {
         "name": mech.name,
         "description": mech.description,
+        "units": {"mass": "kg", "radii": "m", "contact": "m", "contact_moved": "m",
+                  "cone_angles": "deg", "pressure_angle": "deg"},
         "links": links,
         "joints": joints,
         "gear_pairs": pairs,

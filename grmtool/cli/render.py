@@ -13,7 +13,7 @@ def graph_tables(data: dict, console: Console) -> None:
     console.print(f"[bold]{escape(data['name'])}[/bold]  {escape(data['description'] or '')}")
     t = Table(title="links", title_justify="left")
     for col in ("link", "role", "carrier", "pivoted on", "joint", "axis", "mass [kg]"):
-        t.add_column(col)
+        _column(t, col)
     for name, l in data["links"].items():
         _row(t, name, l["role"], l["carrier"] or "", l["parent"] or "", l["joint"] or "",
              l["axis_label"] or "", f"{l['mass']:g}")
@@ -31,7 +31,7 @@ def graph_tables(data: dict, console: Console) -> None:
                   " both relative to the carrier", title_justify="left")
         for col in ("pair", "j → k", "carrier", "kind", "teeth", "e_jk", "radii [mm]",
                     "cones [°]"):
-            t.add_column(col)
+            _column(t, col)
         for name, g in data["gear_pairs"].items():
             _row(t, name, " → ".join(g["links"]), g["carrier"], g["kind"],
                  f"{g['teeth'][0]}:{g['teeth'][1]}", f"{g['ratio']:+.6g}",
@@ -41,7 +41,7 @@ def graph_tables(data: dict, console: Console) -> None:
         t = Table(title="gear pair geometry: exact pitch point (carrier frame) and the joints of"
                   " each fundamental circuit", title_justify="left")
         for col in ("pair", "pitch point [m]", "moved from typed [µm]", "fundamental circuit"):
-            t.add_column(col)
+            _column(t, col)
         for name, g in data["gear_pairs"].items():
             moved = g["contact_moved"] * 1e6
             _row(t, name, "[" + ", ".join(f"{_clean(x):.6g}" for x in g["contact"]) + "]",
@@ -68,6 +68,11 @@ def graph_tables(data: dict, console: Console) -> None:
     console.print(f"two-step solve order: [bold]{escape(data['solve_order'])}[/bold]")
     for w in data["warnings"]:
         console.print(f"[yellow]warning:[/yellow] {escape(w)}")
+
+
+def _column(table: Table, header: str) -> None:
+    """A column whose header is plain text: its unit, ``[mm]``, is not taken for markup."""
+    table.add_column(escape(header))
 
 
 def _row(table: Table, *cells: str) -> None:

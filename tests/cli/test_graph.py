@@ -119,3 +119,12 @@ def test_schema():
     # every top-level key of every shipped mechanism is a property of the schema
     for mech in MECHANISMS:
         assert set(yaml.safe_load(mech.read_text())) <= set(props), mech.name
+
+
+def test_graph_tables_print_units():
+    # the units in the headers ("radii [mm]") must not be eaten as rich markup
+    out = " ".join(ok("graph", PAPER).stdout.split())
+    for header in ("mass [kg]", "[mm]", "cones [°]", "pitch point [m]", "moved from typed [µm]"):
+        assert header in out, header
+    data = graph_json(PAPER)
+    assert data["units"]["radii"] == "m" and data["units"]["cone_angles"] == "deg"
