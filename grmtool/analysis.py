@@ -222,6 +222,7 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
     worst: dict[str, float] = {}
     other = "simultaneous" if method == "two-step" else "two-step"
     done = 0
+    traj_warnings: tuple[str, ...] = ()
     chunks = iter_trajectory(trajectory_path, mech.primary_joint_names, fmt=fmt,
                              angle_unit=angle_unit, space=space,
                              actuator_names=mech.actuator_names, structure_matrix=mech.A,
@@ -233,6 +234,7 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
             prof["load"] += time.perf_counter() - tic
             if traj is None:
                 break
+            traj_warnings = traj.warnings or traj_warnings   # the last chunk: the whole file's
             tic = time.perf_counter()
             r = inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
                                  load_force=traj.load_force, load_moment=traj.load_moment,
@@ -260,7 +262,7 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
             if progress is not None:
                 progress(done)
         extra = dict(extra_summary or {})
-        extra["warnings"] = list(mech.warnings)
+        extra["warnings"] = list(mech.warnings) + list(traj_warnings)
         if verify:
             extra["verify"] = {"other_method": other, "disagreement": worst}
         tic = time.perf_counter()

@@ -185,6 +185,9 @@ def analyze(
     con = _console()
     for w in mech.warnings:
         con.print(f"warning: {w}", markup=False)
+    for w in summary.get("warnings", []):
+        if w not in mech.warnings:           # about the trajectory: on stderr
+            _console(stderr=True).print(f"warning: {w}", markup=False, soft_wrap=True)
     analysis_summary(summary, con, summary.get("verify"))
     if profile:
         prof = dict(summary["profile"])
@@ -229,6 +232,8 @@ def report(
                      plots=not no_plots, angle_unit=angle_unit.value, space=space.value,
                      runner=_with_progress)
     con = _console()
+    for w in run.warnings:
+        _console(stderr=True).print(f"warning: {w}", markup=False, soft_wrap=True)
     report_tables(run.report.data, con)
     con.print(f"report written to {run.folder}/", markup=False)
 

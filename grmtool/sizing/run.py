@@ -15,6 +15,7 @@ from .write import write_report
 class ReportRun:
     report: Report
     folder: Path
+    warnings: tuple[str, ...] = ()     # doubts about the trajectory (angles like degrees)
 
 
 def _default_runner(fn, total, label):
@@ -47,12 +48,15 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     inputs = {"mechanism": str(mechanism)}
     config.check(spec, lines, str(mechanism))     # before a long run, not after it
     if trajectory is not None:
-        res = runner(lambda cb: _analyze(mech, trajectory, angle_unit, space, cb), 0,
+        notes: list[str] = []
+        res = runner(lambda cb: _analyze(mech, trajectory, angle_unit, space, cb, notes), 0,
                      "analysing")
         inputs.update({"trajectory": str(trajectory), "space": space, "angle_unit": angle_unit})
         rep = build_report(spec, res, lines=lines, file=str(mechanism), inputs=inputs)
         write_report(rep, target, plots=plots, force=force, analysis=res,
-                     analysis_extra={"inputs": dict(inputs)})
+                     analysis_extra={"inputs": dict(inputs),
+                                     "warnings": list(mech.warnings) + notes})
+        return ReportRun(rep, target, tuple(notes))
     else:
         res = read_analysis(Path(results), mech)
         inputs["results"] = str(results)
@@ -64,7 +68,8 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     return ReportRun(rep, target)
 
 
-def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None):
+def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None,
+             notes: list | None = None):
     """The two-step analysis of a whole trajectory file (CSV or Parquet), read and solved
     chunk by chunk and joined (the sizing needs every sample at once)."""
     from ..analysis import inverse_dynamics
@@ -81,4 +86,6 @@ def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None)
         done += parts[-1].samples
         if progress is not None:
             progress(done)
+        if notes is not None and traj.warnings:      # the last chunk holds the file's
+            notes[:] = list(traj.warnings)
     return concatenate(parts)

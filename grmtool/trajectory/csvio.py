@@ -40,6 +40,15 @@ Decisions
 - **Degrees** (``angle_unit="deg"``) apply to every angle column (positions, rates,
   accelerations; in actuator space the actuated joint angles), never to ``t`` or loads;
   they are converted to rad once, here.
+- **Units in the header.** A column may name its unit in brackets: ``waist[deg]``,
+  ``waist_d[deg/s]``, ``waist_dd[deg/s^2]`` (or ``rad``, ``rad/s``, ``rad/s^2``);
+  ``t[s]``, ``load_fx[N]``, ``load_mx[N m]``. A declared angle unit wins over
+  ``angle_unit`` for its column; any other unit is an error naming the column.
+- **Degrees never guessed silently.** When a joint's angle column declares no unit and
+  is read in radians, a joint angle beyond ±4π (two turns, ``MAX_PLAUSIBLE_ANGLE``) or a
+  joint speed beyond 50 rad/s (``MAX_PLAUSIBLE_SPEED``, about 2900 deg/s: faster than the
+  fastest robot joints) makes ``Trajectory.warnings`` say that the column looks like
+  degrees and name ``--angle-unit deg``. The file is still read as told.
 - **Actuator space** (``space="actuators"``): the angle columns are named after the
   actuators and hold actuated joint angles Q (rad) with optional ``_d``/``_dd``. Missing
   rates are derived in Q (the spline is linear in its data and A is constant, so this
@@ -58,6 +67,7 @@ from __future__ import annotations
 import csv
 import difflib
 import os
+import re
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -74,6 +84,17 @@ LOAD_COLUMNS = ("load_fx", "load_fy", "load_fz", "load_mx", "load_my", "load_mz"
 
 _BLOCK = 65536
 _ANGLE_UNITS = {"rad": 1.0, "deg": np.pi / 180.0}
+#: |joint angle| (rad) and |joint speed| (rad/s) beyond which a column read in radians
+#: looks like degrees: two turns, and about 2900 deg/s
+MAX_PLAUSIBLE_ANGLE = 4 * np.pi
+MAX_PLAUSIBLE_SPEED = 50.0
+_HEADER_UNIT = re.compile(r"^(?P<name>[^\[\]]*?)\s*\[(?P<unit>[^\[\]]*)\]$")
+_UNIT_SPELLINGS = {
+    "": {"deg": "deg", "°": "deg", "rad": "rad"},
+    "_d": {"deg/s": "deg", "°/s": "deg", "rad/s": "rad"},
+    "_dd": {f"{a}/{s}": u for a, u in (("deg", "deg"), ("°", "deg"), ("rad", "rad"))
+            for s in ("s^2", "s²", "s2", "s**2")},
+}
 #: Largest magnitude of a trajectory value, read or derived (SI; larger is a typo or a
 #: unit, and would overflow to inf or NaN loads instead of an error).
 MAX_VALUE = 1e9
@@ -149,14 +170,51 @@ def _unknown_hint(name: str, valid: list[str], space: str, joint_names: Sequence
     return f" (did you mean '{close[0]}'?)" if close else ""
 
 
+def _strip_unit(name: str, coords: Sequence[str], file: str, lineno: int | None,
+                units: dict[str, str] | None) -> str:
+    """``waist[deg]`` -> ``waist``, recording the column's angle unit in ``units``; a unit
+    a column cannot have is an error naming the column."""
+    m = _HEADER_UNIT.match(name)
+    if m is None:
+        return name
+    base, unit = m.group("name").strip(), " ".join(m.group("unit").split())
+    compact = unit.replace(" ", "")
+    for coord in coords:
+        for suffix, spellings in _UNIT_SPELLINGS.items():
+            if base == coord + suffix:
+                if compact in spellings:
+                    if units is not None:
+                        units[base] = spellings[compact]
+                    return base
+                want = {"": "[deg] or [rad]", "_d": "[deg/s] or [rad/s]",
+                        "_dd": "[deg/s^2] or [rad/s^2]"}[suffix]
+                raise TrajectoryError(f"the unit [{unit}] of column '{name}' is not an angle"
+                                      f" unit; this column takes {want}", file=file,
+                                      key=name, line=lineno)
+    fixed = {"t": ("s",), **{c: ("N",) for c in LOAD_COLUMNS[:3]},
+             **{c: ("Nm", "N*m", "N·m") for c in LOAD_COLUMNS[3:]}}
+    if base in fixed:
+        if compact in fixed[base]:
+            return base
+        u = fixed[base][0].replace("Nm", "N m")
+        raise TrajectoryError(f"the unit [{unit}] of column '{name}' is not one grmtool reads:"
+                              f" '{base}' is in {u} (write '{base}[{u}]' or '{base}')",
+                              file=file, key=name, line=lineno)
+    return base
+
+
 def _parse_header(line: str, lineno: int, file: str, valid: list[str], required: list[str],
                   space: str, joint_names: Sequence[str],
-                  actuator_names: Sequence[str] | None) -> list[str]:
+                  actuator_names: Sequence[str] | None,
+                  units: dict[str, str] | None = None) -> list[str]:
     try:
         cells = next(csv.reader([line]))
     except csv.Error as exc:
         raise TrajectoryError(f"cannot read the header: {exc}", file=file, line=lineno) from None
     names = [c.strip().lstrip("\ufeff").strip() for c in cells]
+    coords = required[1:]
+    names = [_strip_unit(n, coords, file, lineno, units) if n.endswith("]") else n
+             for n in names]
     if names and all(_looks_numeric(n) for n in names if n) and any(names):
         if lineno is None:      # a Parquet file's column names
             raise TrajectoryError(f"the columns are named by numbers; name them "
@@ -353,8 +411,9 @@ def read_trajectory_csv(path: str | os.PathLike[str], joint_names: Sequence[str]
         raise TrajectoryError(f"the file is empty; it needs a header ({','.join(required)}) "
                               f"and at least one row", file=file, line=1)
     header_line = first + 1
+    units: dict[str, str] = {}
     names = _parse_header(lines[first], header_line, file, valid, required, space,
-                          joint_names, actuator_names)
+                          joint_names, actuator_names, units)
     data = lines[first + 1:]
     m = len(data)
     if m == 0:
@@ -384,7 +443,8 @@ def read_trajectory_csv(path: str | os.PathLike[str], joint_names: Sequence[str]
                                   f"line {lineno - 1}; t must be strictly increasing",
                                   file=file, key="t", line=lineno)
 
-    scale = _ANGLE_UNITS[angle_unit]
+    scale = 1.0
+    apply_column_units(table, names, units, angle_unit)
     pos = np.empty((m, n))
     vel = np.zeros((m, n))
     acc = np.zeros((m, n))
@@ -422,10 +482,81 @@ def read_trajectory_csv(path: str | os.PathLike[str], joint_names: Sequence[str]
         pos, vel, acc = (np.linalg.solve(a_t, x.T).T for x in (pos, vel, acc))
 
     loads = load_arrays(table, col)
+    check = DegreeCheck(coords, units, angle_unit, space, joint_names)
+    check.add(t, pos, vel)
 
     return Trajectory(t=np.ascontiguousarray(t), theta=pos, theta_d=vel, theta_dd=acc,
                       load_force=loads[0], load_moment=loads[1],
-                      rates_derived=bool(missing), source=file, derived=tuple(missing))
+                      rates_derived=bool(missing), source=file, derived=tuple(missing),
+                      warnings=check.warnings(file))
+
+
+def apply_column_units(table: np.ndarray, names: list[str], units: dict[str, str],
+                       angle_unit: str) -> None:
+    """Convert the angle columns of ``table`` to rad (rad/s, rad/s²) in place: each by
+    the unit its header declares, else by ``angle_unit``."""
+    for i, name in enumerate(names):
+        if name == "t" or name in LOAD_COLUMNS:
+            continue
+        factor = _ANGLE_UNITS[units.get(name, angle_unit)]
+        if factor != 1.0:
+            table[:, i] *= factor
+
+
+class DegreeCheck:
+    """Whether joint angles read in radians look like degrees (see the module docstring):
+    fed chunk by chunk with the joint angles (rad) and speeds (rad/s)."""
+
+    def __init__(self, coords, units: dict[str, str], angle_unit: str, space: str,
+                 joint_names):
+        self.coords = list(coords)
+        self.space = space
+        self.joint_names = list(joint_names)
+        # the joints read in radians with no unit declared for them
+        undeclared = [c not in units for c in self.coords]
+        if angle_unit != "rad":
+            self.checked = np.zeros(len(self.coords), dtype=bool)
+        elif space == "joints":
+            self.checked = np.array(undeclared, dtype=bool)
+        else:   # each joint angle mixes every actuator column
+            self.checked = np.full(len(self.joint_names), all(undeclared), dtype=bool)
+        n = len(self.checked)
+        self.max_angle = np.zeros(n)
+        self.max_speed = np.zeros(n)
+
+    def add(self, t, theta: np.ndarray, theta_d: np.ndarray) -> None:
+        if not self.checked.any() or theta.shape[0] == 0:
+            return
+        self.max_angle = np.maximum(self.max_angle, np.abs(theta).max(axis=0))
+        self.max_speed = np.maximum(self.max_speed, np.abs(theta_d).max(axis=0))
+
+    def warnings(self, file: str) -> tuple[str, ...]:
+        far = self.checked & (self.max_angle > MAX_PLAUSIBLE_ANGLE)
+        fast = self.checked & (self.max_speed > MAX_PLAUSIBLE_SPEED)
+        flagged = np.nonzero(far | fast)[0]
+        if flagged.size == 0:
+            return ()
+        names = self.coords if self.space == "joints" else self.joint_names
+        parts = []
+        for j in flagged:
+            what = []
+            if far[j]:
+                what.append(f"|angle| up to {self.max_angle[j]:.4g} rad")
+            if fast[j]:
+                what.append(f"speed up to {self.max_speed[j]:.4g} rad/s")
+            parts.append(f"{names[j]}: {', '.join(what)}")
+        if self.space == "joints":
+            cols = [names[j] for j in flagged]
+            which = (f"column{'s' if len(cols) > 1 else ''} "
+                     + ", ".join(f"'{c}'" for c in cols))
+            header = f"{cols[0]}[deg]"
+        else:
+            which = "the actuator columns (joint " + ", ".join(names[j] for j in flagged) + ")"
+            header = f"{self.coords[0]}[deg]"
+        return (f"{file}: {which} read in radians look like degrees ({'; '.join(parts)}):"
+                f" no robot joint goes beyond ±4π (two turns) or turns faster than"
+                f" {MAX_PLAUSIBLE_SPEED:g} rad/s; if the angles are in degrees, give"
+                f" --angle-unit deg (or declare the unit in the header, e.g. {header})",)
 
 
 def load_arrays(table: np.ndarray, col: dict[str, int]) -> list[np.ndarray | None]:

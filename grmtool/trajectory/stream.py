@@ -19,7 +19,7 @@ import numpy as np
 from grmtool.errors import TrajectoryError
 from grmtool.trajectory.csvio import (LOAD_COLUMNS, MAX_VALUE, _ANGLE_UNITS, _check_derived, load_arrays,
                                       _check_names, _is_blank, _parse_header, _parse_numbers,
-                                      _too_large)
+                                      _too_large, DegreeCheck, apply_column_units)
 from grmtool.trajectory.trajectory import MIN_SPLINE_SAMPLES, Trajectory, fill_rates
 
 HALO = 64
@@ -42,7 +42,7 @@ def trajectory_format(path: str | os.PathLike[str], fmt: str | None = None) -> s
 
 # ------------------------------------------------------------------ raw tables
 def _csv_tables(path, file: str, valid, required, space, joint_names, actuator_names,
-                chunk_rows: int) -> Iterator[tuple[list[str], int, np.ndarray]]:
+                chunk_rows: int, units: dict | None = None) -> Iterator[tuple[list[str], int, np.ndarray]]:
     """Yield (column names, first line number, (rows, k) table) chunks of a CSV file."""
     try:
         with open(path, "rb") as fb:
@@ -73,7 +73,7 @@ def _csv_tables(path, file: str, valid, required, space, joint_names, actuator_n
         if len(header) > MAX_LINE_CHARS:
             raise _long_line(len(header), file, lineno)
         names = _parse_header(header, lineno, file, valid, required, space, joint_names,
-                              actuator_names)
+                              actuator_names, units)
         block: list[str] = []
         first = lineno + 1
         blank_at = None
@@ -129,7 +129,7 @@ def _long_line(length: int, file: str, lineno: int) -> TrajectoryError:
 
 
 def _parquet_tables(path, file: str, valid, required, space, joint_names, actuator_names,
-                    chunk_rows: int):
+                    chunk_rows: int, units: dict | None = None):
     try:
         import pyarrow.parquet as pq
     except ImportError:
@@ -141,8 +141,8 @@ def _parquet_tables(path, file: str, valid, required, space, joint_names, actuat
         raise TrajectoryError(f"cannot read the file as Parquet ({exc})", file=file) from None
     names = list(pf.schema_arrow.names)
     # a Parquet file has no lines: errors name the column, and the row where there is one
-    _parse_header(",".join('"' + n.replace('"', '""') + '"' for n in names), None, file,
-                  valid, required, space, joint_names, actuator_names)
+    clean = _parse_header(",".join('"' + n.replace('"', '""') + '"' for n in names), None, file,
+                          valid, required, space, joint_names, actuator_names, units)
     import pyarrow.types as pat
     for name, field in zip(names, pf.schema_arrow):
         if not (pat.is_floating(field.type) or pat.is_integer(field.type)
@@ -159,7 +159,7 @@ def _parquet_tables(path, file: str, valid, required, space, joint_names, actuat
                 raise TrajectoryError(f"empty (null) cell (row {row + r + 1}); every cell"
                                       " needs a number", file=file, key=name)
             table[:, i] = column.to_numpy(zero_copy_only=False).astype(np.float64)
-        yield names, row + 1, table
+        yield clean, row + 1, table
         row += batch.num_rows
     if row == 0:
         raise TrajectoryError("the file has no rows", file=file)
@@ -245,9 +245,12 @@ def iter_trajectory(path: str | os.PathLike[str], joint_names: Sequence[str], *,
     valid = _check_names(coords, what, file)
     required = ["t", *coords]
     kind = trajectory_format(path, fmt)
+    units: dict[str, str] = {}
     source = (_parquet_tables if kind == "parquet" else _csv_tables)(
-        path, file, valid, required, space, joint_names, actuator_names, max(chunk_rows, HALO))
-    scale = _ANGLE_UNITS[angle_unit]
+        path, file, valid, required, space, joint_names, actuator_names, max(chunk_rows, HALO),
+        units)
+    scale = 1.0       # each angle column is converted by apply_column_units
+    check = None
 
     def to_theta(x):
         return x if a_t is None else np.linalg.solve(a_t, x.T).T
@@ -258,13 +261,21 @@ def iter_trajectory(path: str | os.PathLike[str], joint_names: Sequence[str], *,
     for names, first, table in source:
         _check_table(table, names, first, file, t_prev, kind == "parquet")
         t_prev = float(table[-1, names.index("t")])
+        if check is None:          # the header is read: the declared units are known
+            check = DegreeCheck(coords, units, angle_unit, space, joint_names)
+        apply_column_units(table, names, units, angle_unit)
         chunk = _split(table, names, coords, scale) + (first,)
         if pending is not None:
-            yield _finish(pending, tail, chunk, to_theta, file, coords, kind == "parquet")
+            out = _finish(pending, tail, chunk, to_theta, file, coords, kind == "parquet")
+            check.add(out.t, out.theta, out.theta_d)
+            yield out
             tail = _tail(pending, tail)
         pending = chunk
     if pending is not None:
-        yield _finish(pending, tail, None, to_theta, file, coords, kind == "parquet")
+        out = _finish(pending, tail, None, to_theta, file, coords, kind == "parquet")
+        check.add(out.t, out.theta, out.theta_d)
+        import dataclasses
+        yield dataclasses.replace(out, warnings=check.warnings(file))
 
 
 def _tail(chunk, tail):

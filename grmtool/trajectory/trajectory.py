@@ -89,6 +89,9 @@ class Trajectory:
     rates_derived: bool
     source: str | None = None
     derived: tuple[str, ...] = ()
+    #: doubts about the file (angles that look like degrees read in radians); a streamed
+    #: file's last chunk holds those of the whole file
+    warnings: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         for name in ("t", "theta", "theta_d", "theta_dd", "load_force", "load_moment"):
@@ -96,6 +99,7 @@ class Trajectory:
             if value is not None:
                 object.__setattr__(self, name, _readonly(value))
         object.__setattr__(self, "derived", tuple(self.derived))
+        object.__setattr__(self, "warnings", tuple(self.warnings))
         t, theta = self.t, self.theta
         if t.ndim != 1 or t.shape[0] < 1:
             raise TrajectoryError(f"t must have shape (N,) with N >= 1, got {t.shape}",

@@ -466,6 +466,17 @@ CASES: list[Case] = [
                         " t, waist, waist_d, waist_dd, shoulder",),
          "A column that is not t, a joint, a joint's _d/_dd rate or a load_ column (a typo"
          " is never ignored).", "Rename it."),
+    Case("csv-column-unit-not-an-angle", TRAJ, _csv("t,waist[mm],shoulder,elbow", *ROWS),
+         "waist[mm]", 1, ("the unit [mm] of column 'waist[mm]' is not an angle unit; this"
+                          " column takes [deg] or [rad]",),
+         "A joint column whose header names a unit that is not an angle unit (a column may"
+         " declare its unit: waist[deg], waist_d[deg/s], waist_dd[deg/s^2]).",
+         "Write [deg] or [rad], or no unit (then --angle-unit applies)."),
+    Case("csv-column-unit-of-t", TRAJ, _csv("t[ms],waist,shoulder,elbow", *ROWS),
+         "t[ms]", 1, ("the unit [ms] of column 't[ms]' is not one grmtool reads: 't' is in s"
+                      " (write 't[s]' or 't')",),
+         "t (or a load column) with a unit other than its own (s, N, N m).",
+         "Give t in seconds."),
     Case("csv-duplicate-column", TRAJ, _csv("t,waist,shoulder,waist", *ROWS),
          "waist", 1, ("duplicate column 'waist'",), "Two columns with one name.",
          "Delete or rename one."),
