@@ -241,3 +241,27 @@ def test_json_schema_names_each_dimension():
     assert dim("LinkSpec", "mass") == ("mass", "kg")
     assert dim("GearSpec", "quality") == (None, None)
     assert "units" in schema["properties"]
+
+
+@pytest.mark.parametrize("text, dim, angle_unit, expected", [
+    ("2 mm", "length", "deg", 2e-3),
+    ("3000 rpm", "speed", "deg", 100 * math.pi),
+    ("20 deg", "angle", "deg", 20.0),
+    ("20 deg", "angle", "rad", math.pi / 9),
+    ("1.2 kg cm^2", "inertia", "deg", 1.2e-4),
+    ("450 MPa", "stress", "deg", 450e6),
+    ("0.15 kW", "power", "deg", 150.0),
+    ("2.5 N*m", "torque", "deg", 2.5),
+    ("1 day", "time", "deg", 24.0),
+])
+def test_the_issue_examples_convert(text, dim, angle_unit, expected):
+    from grmtool.schema.units import convert
+    assert convert(text, dim, angle_unit) == pytest.approx(expected, rel=1e-12)
+
+
+def test_pint_import_leaves_optional_packages_importable():
+    probe = ("import sys, grmtool.schema.units as u; u.registry();"
+             " print([m for m in u._PINT_OPTIONAL if sys.modules.get(m, 0) is None])")
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                         check=True, cwd=REPO).stdout.strip()
+    assert out == "[]"
