@@ -210,14 +210,31 @@ def collect() -> list[Entry]:
     return entries
 
 
+# valid mechanisms with a likely unit slip (tests/unit/test_plausibility.py): shipped
+# spur-1dof with one change each
+SLIP_WARNINGS = {
+    "pitch-radius-of-metres": [("dh: {a: 0.108, alpha: 0, d: -0.04", "dh: {a: 1.62, alpha: 0, d: -0.04"),
+                               ("contact: [0, -0.09, -0.04]", "contact: [0, -1.35, -0.04]")],
+    "radian-angle-in-a-degree-file": [("dh: {a: 0.4,   alpha: 0, d: 0,     theta: 0}",
+                                       "dh: {a: 0.4,   alpha: 0, d: 0,     theta: 0.7854}")],
+}
+
+
 def warnings() -> list[tuple[str, str]]:
-    """(case, warning) of the near-singular mechanisms of test_numerics.py."""
+    """(case, warning) of the near-singular mechanisms of test_numerics.py and of the
+    unit slips of SLIP_WARNINGS."""
     import grmtool
     import test_numerics as N
     out = []
     for case, (make, _) in N.NEAR_SINGULAR.items():
         with tempfile.TemporaryDirectory() as d:
             out += [(case, w) for w in grmtool.load_mechanism(make(Path(d))).warnings]
+    spur = (ROOT / "mechanisms" / "spur-1dof.yaml").read_text(encoding="utf-8")
+    for case, pairs in SLIP_WARNINGS.items():
+        with tempfile.TemporaryDirectory() as d:
+            path = Path(d) / "mech.yaml"
+            path.write_text(mutate(spur, *pairs), encoding="utf-8")
+            out += [(case, w) for w in grmtool.load_mechanism(path).warnings]
     return out
 
 
@@ -228,8 +245,13 @@ A mechanism that is valid but numerically delicate loads with warnings; `grmtool
 and `grmtool analyze` print them (`warning: …`, on stdout) and `summary.json` records
 them under `warnings`. The results are computed as usual, but check them: a tiny pitch
 radius is often a length typed in mm, and a condition number of 1e8 or more costs about
-that factor in relative precision (1e12 or more is an error). Examples (the cases of
-`tests/hardening/test_numerics.py`):
+that factor in relative precision (1e12 or more is an error). A pitch radius of metres
+names the D–H and contact entries that put it there, and a D–H angle that looks written
+in the other angle unit (`theta: 0.7854` in a file in degrees) is named too. Examples
+(the cases of `tests/hardening/test_numerics.py`, then two unit slips on `spur-1dof`).
+A trajectory read in radians whose joint angles go beyond ±4π or whose joint speeds pass
+50 rad/s warns on stderr and in `summary.json` that its columns look like degrees, naming
+them and `--angle-unit deg` (docs/formats.md, *Trajectory file*).
 """
 
 
