@@ -117,8 +117,9 @@ def convert(text: str, dim: str, angle_unit: str = "deg", key: str = "the key") 
         raise ValueError(f"'{text}' is text: write the number unquoted, or with its unit;"
                          f" {key} needs {_needs(dim)}")
     if not re.match(r"\s*[-+]?\.?[0-9]", text):
+        example = DIMENSIONS[dim][2].split(",")[0]
         raise ValueError(f"Input should be a valid number, got str '{text}' ({key} needs"
-                         f" {_needs(dim)}; write e.g. '2 mm' for a number with its unit)")
+                         f" {_needs(dim)}; a number with its unit is written e.g. '2 {example}')")
     ureg = registry()
     try:
         q = ureg.Quantity(text.strip())
