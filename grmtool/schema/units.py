@@ -78,6 +78,11 @@ def registry():
             _REGISTRY = pint.UnitRegistry(cache_folder=cache_dir() / "pint")
         except Exception:                  # an unwritable or damaged cache: parse anew
             _REGISTRY = pint.UnitRegistry()
+        for alias in ("rev = revolution", "RPM = revolutions_per_minute"):
+            try:                          # how catalogues write them
+                _REGISTRY.define(alias)
+            except Exception:
+                pass
     return _REGISTRY
 
 

@@ -253,6 +253,10 @@ def test_json_schema_names_each_dimension():
     ("0.15 kW", "power", "deg", 150.0),
     ("2.5 N*m", "torque", "deg", 2.5),
     ("1 day", "time", "deg", 24.0),
+    ("10 rev/s", "speed", "deg", 20 * math.pi),
+    ("3000 RPM", "speed", "deg", 100 * math.pi),
+    ("360 deg/s", "speed", "deg", 2 * math.pi),
+    ("-90°", "angle", "rad", -math.pi / 2),
 ])
 def test_the_issue_examples_convert(text, dim, angle_unit, expected):
     from grmtool.schema.units import convert
