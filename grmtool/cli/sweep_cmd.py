@@ -81,6 +81,8 @@ def sweep(
               f" ({plan.spec.samples.method}) of {plan.context.mech_file} over {n_traj}"
               f" trajector{'y' if n_traj == 1 else 'ies'} ({plan.info['samples']} samples)",
               markup=False)
+    for w in plan.info.get("warnings", []):        # a trajectory that looks like degrees
+        _console(stderr=True).print(f"warning: {w}", markup=False, soft_wrap=True)
     where = (scheduler if scheduler else "this process" if workers == 0
              else "a local Dask cluster")
     with _progress() as bar:

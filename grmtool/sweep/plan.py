@@ -171,7 +171,8 @@ def plan_sweep(path: str | Path) -> SweepPlan:
                       metric_columns=tuple(metric_columns), method=spec.method)
     info = {"sweep_file": file, "mechanism": mech_file, "variants": len(variants),
             "trajectories": [t for t, _ in trajectories],
-            "samples": sum(int(t.t.shape[0]) for _, t in trajectories)}
+            "samples": sum(int(t.t.shape[0]) for _, t in trajectories),
+            "warnings": [w for _, t in trajectories for w in t.warnings]}
     return SweepPlan(spec=spec, file=file, mechanism=mech, context=context, variants=variants,
                      param_columns=tuple(param_columns), metric_columns=tuple(metric_columns),
                      columns=columns, fingerprint=_fingerprint(spec, base, digests, names),

@@ -170,3 +170,32 @@ def test_without_dask(sweep_file, tmp_path, monkeypatch):
     assert "runs on Dask, which is not installed: pip install 'grmtool[sweep]'" in line
     assert not (tmp_path / "out").exists()
     ok("sweep", sweep_file, "--out", tmp_path / "out", *FAST)
+
+
+def test_a_trajectory_that_looks_like_degrees_warns(tmp_path):
+    # a 1.8 s quintic move of paper-3dof written in degrees, read as radians
+    import numpy as np
+    from grmtool.sweep.plan import plan_sweep
+    t = np.linspace(0.0, 1.8, 61)
+    s = t / 1.8
+    q = np.outer(10 * s**3 - 15 * s**4 + 6 * s**5, [90.0, 45.0, -30.0])
+    rows = ["t,waist,shoulder,elbow"] + [",".join(f"{x:.17g}" for x in (a, *b))
+                                         for a, b in zip(t, q)]
+    (tmp_path / "deg.csv").write_text("\n".join(rows) + "\n")
+    sweep = tmp_path / "sweep.yaml"
+    body = (f"mechanism: {PAPER.as_posix()}\ntrajectories: [deg.csv]\n"
+            "parameters:\n  - {path: links.hand.mass, values: [1.0, 2.0]}\n"
+            "metrics: [peak_torque]\n")
+    sweep.write_text(body)
+    warnings = plan_sweep(sweep).info["warnings"]
+    assert len(warnings) == 1 and warnings[0].startswith(f"{tmp_path / 'deg.csv'}: column")
+    assert "--angle-unit deg" in warnings[0]
+    sweep.write_text(body.replace("[deg.csv]", "[{path: deg.csv, angle_unit: deg}]"))
+    assert plan_sweep(sweep).info["warnings"] == []
+    r = run("sweep", sweep, "--out", tmp_path / "out", *FAST)
+    assert r.exit_code == 0, r.stdout + r.stderr
+    assert r.stderr == ""
+    sweep.write_text(body)
+    r = run("sweep", sweep, "--out", tmp_path / "out2", *FAST)
+    assert r.exit_code == 0, r.stdout + r.stderr
+    assert r.stderr.strip() == "warning: " + warnings[0]
