@@ -72,6 +72,11 @@ def graph_tables(data: dict, console: Console) -> None:
         console.print(f"[yellow]warning:[/yellow] {escape(w)}")
 
 
+def _column(table: Table, header: str) -> None:
+    """A column whose header is plain text: its unit, ``[mm]``, is not taken for markup."""
+    table.add_column(escape(header))
+
+
 def _row(table: Table, *cells: str) -> None:
     """Add a row of plain text (no rich markup in the cells)."""
     table.add_row(*(escape(c) for c in cells))

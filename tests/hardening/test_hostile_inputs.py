@@ -27,6 +27,9 @@ from hardening_helpers import (PAPER, PAPER_TEXT, SPUR, line_of, mutate, one_err
                                run_script, snapshot)
 
 P = PAPER_TEXT
+SIZED_TEXT = (PAPER.parent / "paper-3dof-sized.yaml").read_text(encoding="utf-8")
+SPUR_TEXT = SPUR.read_text(encoding="utf-8")
+BENDIX_TEXT = (PAPER.parent / "bendix-wrist.yaml").read_text(encoding="utf-8")
 MECH = "mechanism file"
 TRAJ = "trajectory file"
 OUT = "output folder"
@@ -274,9 +277,24 @@ CASES: list[Case] = [
                             " 'tag:yaml.org,2002:python/name:os.system'",),
          "A YAML tag on a value that the safe loader does not construct.", "Delete the tag."),
     Case("unknown-key", MECH, _mech_text(("angle_unit: deg", "angle_units: deg")),
-         "angle_units", "angle_units:", ("unknown key 'angle_units' (a typo?)",),
-         "A key that is not in the format (a typo is never ignored).",
-         "Fix the spelling; `grmtool schema` lists the valid keys."),
+         "angle_units", "angle_units:", ("unknown key 'angle_units' (did you mean 'angle_unit'?)",),
+         "A key that is not in the format (a typo is never ignored); the nearest valid key"
+         " is suggested.", "Fix the spelling; `grmtool schema` lists the valid keys."),
+    Case("unknown-key-no-match", MECH, _mech_text(("angle_unit: deg", "colour: red\nangle_unit: deg")),
+         "colour", "colour:", ("unknown key 'colour' (a typo?)",),
+         "A key that is not in the format and near no valid key.",
+         "Delete it; `grmtool schema` lists the valid keys."),
+    Case("unknown-key-for-required", MECH,
+         _mech_text(("{parent: column, child: upper,", "{perant: column, child: upper,")),
+         "joints.shoulder.perant", "  shoulder:",
+         ("unknown key 'perant' (did you mean 'parent'? it is required and missing);"
+          " see `grmtool schema` for the valid keys",),
+         "A misspelt required key: reported as the typo it is, not only as the missing key.",
+         "Fix the spelling."),
+    Case("unknown-key-sizing", MECH, _text("mech.yaml", mutate(SIZED_TEXT, ("face_width: 0.020", "face_widht: 0.020"))),
+         "gears.g41.face_widht", "face_widht",
+         ("unknown key 'face_widht' (did you mean 'face_width'?)",),
+         "A misspelt sizing key.", "Fix the spelling."),
     Case("missing-key", MECH,
          _mech_text(("end_effector: hand              # the chain runs base -> ... -> hand\n", "")),
          "end_effector", "name: paper-3dof", ("required key 'end_effector' is missing",),
@@ -287,12 +305,32 @@ CASES: list[Case] = [
     Case("wrong-type-list", MECH, _mech_text(("teeth: [20, 80]", "teeth: 20")),
          "gears.g41.teeth", "  g41:", ("Input should be a valid list, got int 20",),
          "A single value where a list belongs.", "Write the list, e.g. teeth: [20, 80]."),
-    Case("units-in-string", MECH, _mech_text(("alpha: 90, d: 0.40", "alpha: 20 deg, d: 0.40")),
-         "joints.waist.dh.alpha", "  waist:",
-         ("Input should be a valid number, got str '20 deg'",
-          "(numbers carry no units in a mechanism file: SI, angles per angle_unit)"),
-         "A number written with its unit, which YAML reads as text.",
-         "Drop the unit: lengths in m, masses in kg, angles in the file's angle_unit."),
+    Case("unit-of-wrong-dimension", MECH,
+         _mech_text(("pressure_angle: 20}\n  g67", "pressure_angle: 20 kg}\n  g67")),
+         "gears.g52.pressure_angle", "  g52:",
+         ("'20 kg' is a mass, but pressure_angle needs an angle (deg or rad)",),
+         "A number with a unit of another dimension than its key's (docs/formats.md gives"
+         " each key's dimension).", "Write the value in a unit of the key's dimension."),
+    Case("unit-unknown", MECH, _mech_text(("d: 0.40", "d: 0.40 meterz")),
+         "joints.waist.dh.d", "  waist:",
+         ("cannot read '0.40 meterz' as a number with a unit (e.g. '2 mm', '3000 rpm');"
+          " d needs a length (m, or e.g. mm, cm, in)",),
+         "A unit grmtool does not know (a typo).", "Fix the unit: m, mm, kg, g, deg, rpm, N m, MPa, …"),
+    Case("speed-without-angle", MECH,
+         _text("mech.yaml", mutate(SIZED_TEXT, ("max_speed: 10,", "max_speed: 3000 1/min,"))),
+         "actuators.M1.max_speed", "  M1:",
+         ("'3000 1/min' is of dimension 1 / [time], but max_speed needs a speed (rad/s, or"
+          " e.g. rpm, deg/s, rev/s) ('Hz' and '1/min' name no angle: write rpm, rev/s or rad/s)",),
+         "A speed per minute or in Hz names no angle, so it is ambiguous (rev or rad?).",
+         "Write rpm, rev/s, deg/s or rad/s."),
+    Case("units-block-wrong-dimension", MECH,
+         _mech_text(("angle_unit: deg", "angle_unit: deg\nunits: {length: kg}")),
+         "units.length", "units:", ("'kg' is a mass, not a length (m, or e.g. mm, cm, in)",),
+         "A `units:` entry of another dimension than its key.", "Give a unit of that dimension."),
+    Case("units-block-angle-disagrees", MECH,
+         _mech_text(("angle_unit: deg", "angle_unit: deg\nunits: {angle: rad}")),
+         "units.angle", "units:", ("'rad' disagrees with angle_unit: deg; give the angle unit once",),
+         "`units.angle` and `angle_unit` both given, and different.", "Keep one of them."),
     Case("nan", MECH, _mech_text(("mass: 4.0", "mass: .nan")),
          "links.upper.mass", "  upper:", ("must be a finite number (no NaN or infinity)",),
          "NaN (.nan) or infinity (.inf) as a value.", "Write the finite value."),
@@ -304,6 +342,43 @@ CASES: list[Case] = [
          ("4e+40 is too large: numbers that enter the dynamics are at most 1e+09 in size",),
          "A mass, length, inertia, gravity or load beyond 1e9 (SI): a typo or a wrong unit;"
          " such values would overflow to inf or NaN loads.", "Fix the value or its unit."),
+    Case("mm-in-a-metre-file", MECH,
+         _text("mech.yaml", mutate(SPUR_TEXT, ("dh: {a: 0.4,   alpha: 0, d: 0,",
+                                               "dh: {a: 60,   alpha: 0, d: 60,"))),
+         "joints.shoulder.dh.a", "  shoulder:",
+         ("the mechanism reaches 84.85 m from the base frame (link 'arm' at zero joint"
+          " angles), more than a robot can (10 m): joints.shoulder.dh.a = 60 m,"
+          " joints.shoulder.dh.d = 60 m put it there; lengths are in m: for mm write e.g."
+          " '60 mm' (or set units: {length: mm})",),
+         "Lengths typed in mm in a file in m: the frames reach beyond 10 m from the base.",
+         "Write the unit (`a: 60 mm`), set `units: {length: mm}`, or convert to m."),
+    Case("pitch-radius-of-metres", MECH, _mech_text(("dh: {a: 0.50,", "dh: {a: 5,   ")),
+         "gears.g67.teeth", "  g67:",
+         ("a pitch radius of 4.54 m: joints.shoulder.dh.a = 5 m put it there; lengths are in"
+          " m: for mm write e.g. '5 mm' (or set units: {length: mm})",),
+         "A length in the wrong unit (or a slipped digit) gives a gear metres across; the"
+         " D–H and contact entries of metres that place the pair are named.",
+         "Fix the named entry."),
+    Case("radian-angle-in-a-degree-file", MECH,
+         _text("mech.yaml", mutate(BENDIX_TEXT, ("j1: {parent: base,  child: roll1, dh: {a: 0, alpha: -90,",
+                                                 "j1: {parent: base,  child: roll1, dh: {a: 0, alpha: -1.5708,"))),
+         "gears.g56.teeth", "  g56:",
+         ("likely cause: joints.j1.dh.alpha = -1.5708 (-90 degrees written in radians?) in a"
+          " file whose angles are in degrees (angle_unit: deg); write -90, or '-1.5708 rad'",),
+         "An angle written in radians in a file in degrees: the frames turn by 1.57° instead"
+         " of 90°, and a gear pair no longer meshes.",
+         "Write the angle in degrees, or with its unit (`alpha: -1.5708 rad`)."),
+    Case("differential-contacts-on-one-side", MECH,
+         _text("mech.yaml", mutate(BENDIX_TEXT, ("contact: [0, -0.018, 0.015]", "contact: [0, 0.018, 0.015]"))),
+         "actuators", "actuators:",
+         ("the structure matrix is singular: no actuator drives primary joint(s) j2, j3"
+          " independently (a motion of them moves no motor); the rows of gear pairs g63, g83"
+          " are dependent: a contact point on the wrong side of its axes (both contact points"
+          " of a differential on the same side) is the usual cause; check their contact"
+          " points, else move or add an actuator",),
+         "Both output pairs of a bevel differential mesh on the same side of the output gear,"
+         " so they impose one constraint twice and a motion of the wrist moves no motor.",
+         "Put the contact points on opposite sides (here `g83: contact: [0, -0.018, 0.015]`)."),
     Case("negative-mass", MECH, _mech_text(("mass: 4.0", "mass: -4.0")),
          "links.upper.mass", "  upper:",
          ("Input should be greater than or equal to 0, got -4.0",),
@@ -465,6 +540,17 @@ CASES: list[Case] = [
                         " t, waist, waist_d, waist_dd, shoulder",),
          "A column that is not t, a joint, a joint's _d/_dd rate or a load_ column (a typo"
          " is never ignored).", "Rename it."),
+    Case("csv-column-unit-not-an-angle", TRAJ, _csv("t,waist[mm],shoulder,elbow", *ROWS),
+         "waist[mm]", 1, ("the unit [mm] of column 'waist[mm]' is not an angle unit; this"
+                          " column takes [deg] or [rad]",),
+         "A joint column whose header names a unit that is not an angle unit (a column may"
+         " declare its unit: waist[deg], waist_d[deg/s], waist_dd[deg/s^2]).",
+         "Write [deg] or [rad], or no unit (then --angle-unit applies)."),
+    Case("csv-column-unit-of-t", TRAJ, _csv("t[ms],waist,shoulder,elbow", *ROWS),
+         "t[ms]", 1, ("the unit [ms] of column 't[ms]' is not one grmtool reads: 't' is in s"
+                      " (write 't[s]' or 't')",),
+         "t (or a load column) with a unit other than its own (s, N, N m).",
+         "Give t in seconds."),
     Case("csv-duplicate-column", TRAJ, _csv("t,waist,shoulder,waist", *ROWS),
          "waist", 1, ("duplicate column 'waist'",), "Two columns with one name.",
          "Delete or rename one."),
