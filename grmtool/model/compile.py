@@ -11,7 +11,8 @@ import numpy as np
 from ..errors import MechanismError
 from ..schema import LineMap, MechanismSpec, key_path
 from . import solve_order as so
-from .frames import dh_origin_in_child, dh_rotation, dh_transform, rot_x
+from .frames import (axis_frame, dh_origin_in_child, dh_rotation, dh_transform,
+                     homogeneous, inverse_transform, rot_x, rot_z, rpy_matrix)
 from .gearing import GeometryError, mesh_geometry
 from .mechanism import GearSet, Mechanism, Topology
 from .symbolic import evaluate, render, symbolic_structure
@@ -55,7 +56,11 @@ def _check_magnitudes(ctx: _Context) -> None:
     if spec.payload is not None:
         body(("payload",), spec.payload)
     for name, joint in spec.joints.items():
-        values.extend((("joints", name, "dh", k), v) for k, v in joint.dh.model_dump().items())
+        if joint.dh is not None:
+            values.extend((("joints", name, "dh", k), v) for k, v in joint.dh.model_dump().items())
+        if joint.origin is not None:
+            values.extend((("joints", name, "origin", "xyz", i), v)
+                          for i, v in enumerate(joint.origin.xyz))
         if joint.bearing is not None:
             values.append((("joints", name, "bearing", "offset"), joint.bearing.offset))
     for name, gear in (spec.gears or {}).items():
@@ -149,7 +154,9 @@ def _check_inertia(ctx: _Context, path: tuple, inertia: np.ndarray) -> None:
                        " (each must be at most the sum of the other two)")
 
 
-def _mass_properties(ctx: _Context, order: list[str], n: int):
+def _mass_properties(ctx: _Context, order: list[str], n: int, to_internal: np.ndarray | None = None):
+    """Masses, centres of mass and inertias in the internal link frames; ``to_internal``
+    (L, 4, 4) holds E_i with N_i = U_i E_i (None: every link frame is its file frame)."""
     spec = ctx.spec
     L = len(order)
     mass, com, inertia = np.zeros(L), np.zeros((L, 3)), np.zeros((L, 3, 3))
@@ -158,8 +165,14 @@ def _mass_properties(ctx: _Context, order: list[str], n: int):
         mass[i] = link.mass
         com[i] = link.com
         inertia[i] = np.array(link.inertia.matrix())
+        if to_internal is not None:
+            E_inv = inverse_transform(to_internal[i])
+            com[i] = E_inv[:3, :3] @ com[i] + E_inv[:3, 3]
+            if not (i > n and link.inertia.axial is not None):   # {axial, transverse}: about the axis
+                inertia[i] = E_inv[:3, :3] @ inertia[i] @ E_inv[:3, :3].T
+                inertia[i] = 0.5 * (inertia[i] + inertia[i].T)
         path = ("links", name, "inertia")
-        if i > n and (link.inertia.xx is not None):
+        if i > n and link.inertia.xx is not None:
             I = inertia[i]
             scale = max(float(np.abs(I).max()), 1e-300)
             if (abs(I[0, 0] - I[1, 1]) > 1e-9 * scale or
@@ -210,6 +223,91 @@ def _frames(ctx: _Context, order: list[str], n: int, joint_of: dict[str, str]):
             T = dh_transform(a, alpha, d, theta)
             fixed_rot[i], fixed_origin[i] = T[:3, :3], T[:3, 3]
     return theta_offset, rx, p_child, fixed_rot, fixed_origin
+
+
+def _joint_split(ctx: _Context, jname: str, primary: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(P, F) of a joint: U_child(q) = U_parent P Rz(q) F, where P places the joint's raw
+    frame (z along the axis, x the child frame's x made perpendicular to it) in the
+    parent's file frame and F is the child's file frame in that raw frame (4x4 each)."""
+    joint = ctx.spec.joints[jname]
+    if joint.dh is not None:
+        dh = joint.dh
+        a, alpha, d, theta = dh.a, dh.alpha * ctx.to_rad, dh.d, dh.theta * ctx.to_rad
+        if primary:
+            return homogeneous(rot_z(theta), np.zeros(3)), dh_transform(a, alpha, d, 0.0)
+        return dh_transform(a, alpha, d, theta), np.eye(4)
+    xyz = np.array(joint.origin.xyz if joint.origin else [0.0] * 3, dtype=float)
+    rpy = np.array(joint.origin.rpy if joint.origin else [0.0] * 3, dtype=float) * ctx.to_rad
+    K = axis_frame(np.array(joint.axis, dtype=float))
+    return homogeneous(rpy_matrix(rpy), xyz) @ homogeneous(K, np.zeros(3)), homogeneous(K.T, np.zeros(3))
+
+
+def _frames_general(ctx: _Context, order: list[str], n: int, joint_of: dict[str, str],
+                    parent_of: dict[str, str]):
+    """Internal D-H-like frames N_i = U_i E_i for a file with joints placed by origin and
+    axis (docs/formats.md, "Joint frames"): N_i has its z along the next primary joint's
+    axis, its origin on it and its x along joint i's frame x (perpendicular to joint i's
+    axis and to the next one's: their common normal, or the child frame's x made
+    perpendicular to the axis where the two are parallel). Returns the kinematic
+    constants of :func:`_frames` and E (L, 4, 4)."""
+    L = len(order)
+    index = {name: i for i, name in enumerate(order)}
+    split = {i: _joint_split(ctx, joint_of[order[i]], i <= n) for i in range(1, L)}
+    # joint frame x of each primary joint, as the angle beta about its raw z
+    beta = np.zeros(L)
+    for i in range(1, n + 1):
+        P, F = split[i]
+        x0 = F[:3, :3] @ np.array([1.0, 0.0, 0.0])
+        x0 = x0 - x0[2] * np.array([0.0, 0.0, 1.0])
+        if np.linalg.norm(x0) < 1e-6:
+            x0 = F[:3, :3] @ np.array([0.0, 1.0, 0.0])
+            x0[2] = 0.0
+        x0 /= np.linalg.norm(x0)
+        x = x0
+        if i < n:
+            nxt = F[:3, :3] @ split[i + 1][0][:3, 2]          # next axis, raw-frame coords
+            c = np.cross([0.0, 0.0, 1.0], nxt)
+            if np.linalg.norm(c) > 1e-9:
+                c /= np.linalg.norm(c)
+                x = c if np.dot(c, x0) >= 0 else -c
+        beta[i] = np.arctan2(x[1], x[0])
+    E = np.tile(np.eye(4), (L, 1, 1))
+    # base: z along joint 1's axis, origin on it, x the base's x made perpendicular
+    P1 = split[1][0]
+    E[0] = homogeneous(axis_frame(P1[:3, 2]), P1[:3, 3])
+    for i in range(1, n):
+        P, F = split[i]
+        x_in_child = F[:3, :3].T @ np.array([np.cos(beta[i]), np.sin(beta[i]), 0.0])
+        Pn = split[i + 1][0]
+        E[i] = homogeneous(axis_frame(Pn[:3, 2], x_in_child), Pn[:3, 3])
+    # end effector: its file frame, whose x must be joint n's frame x
+    P, F = split[n]
+    x_n = F[:3, :3].T @ np.array([np.cos(beta[n]), np.sin(beta[n]), 0.0])
+    if abs(x_n[0] - 1.0) > 1e-9:
+        jname = joint_of[order[n]]
+        raise ctx.fail(("joints", jname, "axis"), f"the end effector '{order[n]}' must have"
+                       " its x axis perpendicular to its joint's axis (its frame carries the"
+                       " payload and the loads, and the joint frame's x is taken from it):"
+                       " turn the frame with the joint's origin rpy")
+    for i in range(n + 1, L):
+        E[i] = inverse_transform(split[i][1])
+    theta_offset = np.zeros(L)
+    rx = np.tile(np.eye(3), (L, 1, 1))
+    p_child = np.zeros((L, 3))
+    fixed_rot = np.tile(np.eye(3), (L, 1, 1))
+    fixed_origin = np.zeros((L, 3))
+    for i in range(1, n + 1):
+        P, F = split[i]
+        Z = inverse_transform(E[i - 1]) @ P @ homogeneous(rot_z(beta[i]), np.zeros(3))
+        theta_offset[i] = np.arctan2(Z[1, 0], Z[0, 0])
+        assert np.allclose(Z, homogeneous(rot_z(theta_offset[i]), np.zeros(3)), atol=1e-9)
+        C = homogeneous(rot_z(-beta[i]), np.zeros(3)) @ F @ E[i]
+        rx[i] = C[:3, :3]
+        p_child[i] = C[:3, :3].T @ C[:3, 3]
+    for i in range(n + 1, L):
+        X = inverse_transform(E[index[parent_of[order[i]]]]) @ split[i][0]
+        fixed_rot[i], fixed_origin[i] = X[:3, :3], X[:3, 3]
+    return (theta_offset, rx, p_child, fixed_rot, fixed_origin), E
 
 
 def _reference_pose(parent, n, theta_offset, rx, p_child, fixed_rot, fixed_origin):
@@ -265,7 +363,7 @@ def _gear_axis(ctx, path, parent, labels, joint_lines, carrier: int, link: int,
     return axis, coefs
 
 
-def _gears(ctx, order, parent, labels, joint_lines, T, scale):
+def _gears(ctx, order, parent, labels, joint_lines, T, scale, to_internal=None):
     spec = ctx.spec
     gears = spec.gears or {}
     index = {name: i for i, name in enumerate(order)}
@@ -285,7 +383,11 @@ def _gears(ctx, order, parent, labels, joint_lines, T, scale):
         j, k, c = index[gear.links[0]], index[gear.links[1]], index[gear.carrier]
         axis_j, rel_j = _gear_axis(ctx, base + ("carrier",), parent, labels, joint_lines, c, j, order)
         axis_k, rel_k = _gear_axis(ctx, base + ("carrier",), parent, labels, joint_lines, c, k, order)
-        contact_world = T[c][:3, :3] @ np.array(gear.contact) + T[c][:3, 3]
+        contact = np.array(gear.contact, dtype=float)
+        if to_internal is not None:             # file frame of the carrier -> internal
+            E_inv = inverse_transform(to_internal[c])
+            contact = E_inv[:3, :3] @ contact + E_inv[:3, 3]
+        contact_world = T[c][:3, :3] @ contact + T[c][:3, 3]
         try:
             g = mesh_geometry(axis_j, axis_k, contact_world, tuple(gear.teeth), 1e-9 * scale)
         except GeometryError as exc:
@@ -301,7 +403,7 @@ def _gears(ctx, order, parent, labels, joint_lines, T, scale):
         links.append((j, k))
         carriers.append(c)
         teeth.append(gear.teeth)
-        typed_local.append(gear.contact)
+        typed_local.append(contact)
         phis.append(phi)
         axes_k.append(axis_k.direction)
     m = len(names)
@@ -393,8 +495,15 @@ def compile_mechanism(spec: MechanismSpec, lines: LineMap | None = None,
     L = len(order)
     parent = np.array([-1] + [index[parent_of[x]] for x in order[1:]], dtype=int)
     joint_names = tuple(joint_of[x] for x in order[1:])
-    mass, com, inertia = _mass_properties(ctx, order, n)
-    theta_offset, rx, p_child, fixed_rot, fixed_origin = _frames(ctx, order, n, joint_of)
+    if any(j.urdf_form for j in spec.joints.values()):
+        consts, to_internal = _frames_general(ctx, order, n, joint_of, parent_of)
+    else:
+        consts, to_internal = _frames(ctx, order, n, joint_of), None
+    theta_offset, rx, p_child, fixed_rot, fixed_origin = consts
+    mass, com, inertia = _mass_properties(ctx, order, n, to_internal)
+    gravity = np.array(spec.gravity, dtype=float)
+    if to_internal is not None:
+        gravity = to_internal[0][:3, :3].T @ gravity
     T = _reference_pose(parent, n, theta_offset, rx, p_child, fixed_rot, fixed_origin)
     scale = max(1.0, float(np.abs(T[:, :3, 3]).max()))
     jlines = _joint_lines(T, parent, n)
@@ -420,7 +529,8 @@ def compile_mechanism(spec: MechanismSpec, lines: LineMap | None = None,
                        " has one actuator per primary joint")
     act_joint = np.array(act_joint, dtype=int)
 
-    gs, rows, mesh_points, mesh_frames = _gears(ctx, order, parent, labels, jlines, T, scale)
+    gs, rows, mesh_points, mesh_frames = _gears(ctx, order, parent, labels, jlines, T, scale,
+                                                to_internal)
     B, G, A, warnings = _structure(ctx, n, order, joint_names, gs, rows, act_joint, act_names)
     for u in range(gs.count):
         r = min(gs.radius_j[u], gs.radius_k[u])
@@ -470,7 +580,7 @@ def compile_mechanism(spec: MechanismSpec, lines: LineMap | None = None,
                         for j in joint_names])
     mech = Mechanism(
         name=spec.name, description=spec.description, source=file,
-        gravity=np.array(spec.gravity, dtype=float), link_names=tuple(order),
+        gravity=gravity, link_names=tuple(order),
         joint_names=joint_names, n_primary=n, parent=parent, theta_offset=theta_offset,
         rot_x_alpha=rx, p_in_child=p_child, fixed_rot=fixed_rot, fixed_origin=fixed_origin,
         mass=mass, com_in_link=com, inertia_in_link=inertia, bearing_offset=bearing,

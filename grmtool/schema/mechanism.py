@@ -124,13 +124,45 @@ class BearingSpec(_Strict):
         return self
 
 
+class OriginSpec(_Strict):
+    """URDF-style placement of a joint: the child frame is the parent frame moved by
+    ``xyz`` (m, in the parent frame) and turned by ``rpy`` (fixed-axis roll, pitch, yaw:
+    R = Rz(yaw) Ry(pitch) Rx(roll), in the file's angle unit)."""
+
+    xyz: Vec3 = [0.0, 0.0, 0.0]
+    rpy: Vec3 = [0.0, 0.0, 0.0]
+
+
 class JointSpec(_Strict):
-    """A revolute joint from ``parent`` to ``child``."""
+    """A revolute joint from ``parent`` to ``child``, placed either by ``dh`` (distal
+    Denavit-Hartenberg) or, with URDF's meaning, by ``origin`` and ``axis`` (the child
+    frame is the parent frame moved by the origin; the joint turns about ``axis``, a
+    direction in the child frame through its origin)."""
 
     parent: Name
     child: Name
-    dh: DHSpec = DHSpec()
+    dh: DHSpec | None = None
+    origin: OriginSpec | None = None
+    axis: Vec3 | None = None
     bearing: BearingSpec | None = None
+
+    @model_validator(mode="after")
+    def _one_placement(self) -> "JointSpec":
+        if self.dh is not None and (self.origin is not None or self.axis is not None):
+            raise ValueError("place the joint either by dh or by origin and axis, not both")
+        if self.origin is not None and self.axis is None:
+            raise ValueError("a joint placed by origin needs its axis: [x, y, z] (a direction"
+                             " in the child frame; URDF's default [1, 0, 0] is not assumed)")
+        if self.axis is not None and sum(v * v for v in self.axis) < 1e-24:
+            raise ValueError("axis must be a non-zero direction")
+        if self.dh is None and self.axis is None:
+            object.__setattr__(self, "dh", DHSpec())
+        return self
+
+    @property
+    def urdf_form(self) -> bool:
+        """True when the joint is placed by origin and axis."""
+        return self.axis is not None
 
 
 class GearSpec(_Strict):

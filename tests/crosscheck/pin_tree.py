@@ -2,7 +2,10 @@
 mechanism YAML (``yaml.safe_load``), without any of grmtool's kinematics, frames or
 compile code.
 
-Conventions implemented here from design/model.md section 2-3 alone:
+Conventions implemented here from design/model.md section 2-3 alone (and, for joints
+written with ``origin``/``axis``, from URDF's meaning: the child frame is the parent frame
+moved by the origin, rpy through ``pin.rpy.rpyToMatrix``; the joint turns about the axis
+in the child frame, a Pinocchio revolute-unaligned joint; body frame = child frame):
 
 - primary link i (on the chain base -> end effector): frame i at its distal end,
   ^{i-1}T_i = Rz(offset + q_i) Tz(d) Tx(a) Rx(alpha); joint i turns about z_{i-1}.
@@ -223,6 +226,29 @@ def build_tree(source) -> Tree:
         for name in ready:
             j = pending.pop(name)
             parent, child = j["parent"], j["child"]
+            if "axis" in j:             # URDF meaning: child = parent * origin, turns about axis
+                o = j.get("origin") or {}
+                rpy = np.asarray(o.get("rpy", [0.0, 0.0, 0.0]), dtype=float) * to_rad
+                placement = link_in_joint[parent] * pin.SE3(pin.rpy.rpyToMatrix(rpy),
+                                                            np.asarray(o.get("xyz", [0.0] * 3), dtype=float))
+                axis = np.asarray(j["axis"], dtype=float)
+                jid = model.addJoint(link_jid[parent],
+                                     pin.JointModelRevoluteUnaligned(axis / np.linalg.norm(axis)),
+                                     placement, name)
+                inertia = body_inertia(links.get(child))
+                ispec = (links.get(child) or {}).get("inertia") or {}
+                if "axial" in ispec:        # {axial, transverse}: about the joint axis
+                    u = axis / np.linalg.norm(axis)
+                    It = float(ispec["transverse"]) * (np.eye(3) - np.outer(u, u)) \
+                        + float(ispec["axial"]) * np.outer(u, u)
+                    inertia = pin.Inertia(inertia.mass, inertia.lever, It)
+                if child == ee and raw.get("payload"):
+                    inertia = inertia + body_inertia(raw["payload"])
+                model.appendBodyToJoint(jid, inertia, pin.SE3.Identity())
+                joint_id[name] = jid
+                link_jid[child] = jid
+                link_in_joint[child] = pin.SE3.Identity()
+                continue
             dh = j.get("dh") or {}
             a, d = float(dh.get("a", 0.0)), float(dh.get("d", 0.0))
             alpha = float(dh.get("alpha", 0.0)) * to_rad
