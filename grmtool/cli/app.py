@@ -296,3 +296,4 @@ def main() -> None:
     """Console entry point."""
     app()
 from .sweep_cmd import register as _register_sweep; _register_sweep(app)  # noqa: E402
+from .interop_cmd import register as _register_interop; _register_interop(app)  # noqa: E402

@@ -1,0 +1,371 @@
+"""Read a URDF into a commented grmtool mechanism file (docs/formats.md, "URDF and MJCF").
+
+- links: mass, centre of mass and inertia, moved from URDF's inertial frame into the link
+  frame (com = inertial origin xyz, I = R I_inertial R^T); geometry is ignored (so are
+  ``package://`` mesh URIs);
+- revolute and continuous joints: ``origin``/``axis`` joints with URDF's numbers (the file
+  is written with ``angle_unit: rad``); limits are not kept;
+- fixed joints: the child is merged into its parent (mass properties by the parallel-axis
+  theorem, later joints re-placed in the parent's frame);
+- prismatic, floating and planar joints are refused, naming the joint;
+- every moving joint gets a motor (a ``SimpleTransmission`` of reduction 1 is a direct
+  drive); a ``<mimic>`` joint whose leader shares its parent link and a parallel axis
+  becomes a spur pair (teeth from the multiplier); any other mimic or transmission
+  (a reduction, a differential) becomes a placeholder gear pair whose ``TODO`` values
+  the loader refuses, naming what to fill in.
+"""
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import GrmError
+from ..model.frames import axis_frame, homogeneous, inverse_transform, matrix_rpy, rpy_matrix
+
+
+class URDFError(GrmError):
+    """The URDF cannot be imported as a geared robotic mechanism."""
+
+
+@dataclass
+class _Body:
+    """Mass properties about the link frame's origin collected from merged links."""
+    mass: float = 0.0
+    first: np.ndarray = field(default_factory=lambda: np.zeros(3))    # sum m c
+    second: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))  # inertia about origin
+    merged: list = field(default_factory=list)
+
+    def add(self, m: float, com: np.ndarray, I_com: np.ndarray) -> None:
+        self.mass += m
+        self.first += m * com
+        self.second += I_com + m * (np.dot(com, com) * np.eye(3) - np.outer(com, com))
+
+    def about_com(self) -> tuple[float, np.ndarray, np.ndarray]:
+        if self.mass <= 0:
+            return 0.0, np.zeros(3), np.zeros((3, 3))
+        c = self.first / self.mass
+        I = self.second - self.mass * (np.dot(c, c) * np.eye(3) - np.outer(c, c))
+        return self.mass, c, 0.5 * (I + I.T)
+
+
+@dataclass
+class _Joint:
+    name: str
+    kind: str
+    parent: str
+    child: str
+    T: np.ndarray            # origin (4x4) in the parent link's frame
+    axis: np.ndarray
+    mimic: tuple[str, float, float] | None = None
+
+
+def _floats(text: str | None, n: int, default: float, where: str) -> np.ndarray:
+    if text is None:
+        return np.full(n, default)
+    try:
+        vals = [float(x) for x in text.split()]
+    except ValueError:
+        raise URDFError(f"{where}: expected {n} numbers, got {text!r}") from None
+    if len(vals) != n or not np.all(np.isfinite(vals)):
+        raise URDFError(f"{where}: expected {n} finite numbers, got {text!r}")
+    return np.array(vals)
+
+
+def _origin(elem, where: str) -> np.ndarray:
+    o = elem.find("origin") if elem is not None else None
+    if o is None:
+        return np.eye(4)
+    return homogeneous(rpy_matrix(_floats(o.get("rpy"), 3, 0.0, where + " origin rpy")),
+                       _floats(o.get("xyz"), 3, 0.0, where + " origin xyz"))
+
+
+def _num(x: float) -> str:
+    x = float(x)
+    if abs(x) < 1e-15:
+        return "0"
+    if x == int(x) and abs(x) < 1e6:
+        return str(int(x))
+    return repr(x)
+
+
+def _vec(v) -> str:
+    return "[" + ", ".join(_num(x) for x in v) + "]"
+
+
+def _read(path: Path):
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise URDFError(f"not a readable URDF (XML): {exc}", file=str(path)) from None
+    except OSError as exc:
+        raise URDFError(f"cannot read: {exc.strerror or exc}", file=str(path)) from None
+    if root.tag != "robot":
+        raise URDFError(f"the root element is <{root.tag}>, not <robot>", file=str(path))
+    inertial = {}
+    for link in root.findall("link"):
+        name = link.get("name")
+        inr = link.find("inertial")
+        m, c, I = 0.0, np.zeros(3), np.zeros((3, 3))
+        if inr is not None:
+            where = f"link '{name}' inertial"
+            mass = inr.find("mass")
+            m = float(_floats(mass.get("value") if mass is not None else "0", 1, 0.0, where + " mass")[0])
+            T = _origin(inr, where)
+            ie = inr.find("inertia")
+            g = lambda k: float(_floats(ie.get(k) if ie is not None else None, 1, 0.0, f"{where} {k}")[0])
+            Ii = np.array([[g("ixx"), g("ixy"), g("ixz")], [g("ixy"), g("iyy"), g("iyz")],
+                           [g("ixz"), g("iyz"), g("izz")]])
+            c, I = T[:3, 3], T[:3, :3] @ Ii @ T[:3, :3].T
+        inertial[name] = (m, c, I)
+    joints = []
+    for j in root.findall("joint"):
+        name, kind = j.get("name"), j.get("type")
+        if kind not in ("revolute", "continuous", "fixed"):
+            raise URDFError(f"joint '{name}' is {kind}: grmtool models revolute joints only"
+                            " (revolute, continuous; fixed joints are merged); remove it, or"
+                            " make it fixed at a chosen position", file=str(path))
+        p, c = j.find("parent"), j.find("child")
+        if p is None or c is None:
+            raise URDFError(f"joint '{name}' needs <parent link> and <child link>", file=str(path))
+        axis = _floats(j.find("axis").get("xyz") if j.find("axis") is not None else None, 3,
+                       0.0, f"joint '{name}' axis") if j.find("axis") is not None else np.array([1.0, 0, 0])
+        if kind != "fixed" and np.linalg.norm(axis) < 1e-12:
+            raise URDFError(f"joint '{name}' has a zero axis", file=str(path))
+        mimic = None
+        me = j.find("mimic")
+        if me is not None:
+            mimic = (me.get("joint"), float(me.get("multiplier", 1.0)), float(me.get("offset", 0.0)))
+        joints.append(_Joint(name, kind, p.get("link"), c.get("link"), _origin(j, f"joint '{name}'"),
+                             axis, mimic))
+    transmissions = []
+    for t in root.findall("transmission"):
+        ttype = (t.findtext("type") or t.get("type") or "").strip()
+        tj = [x.get("name") for x in t.findall("joint")]
+        red = [x.findtext("mechanicalReduction") for x in t.findall("actuator")]
+        red = [float(r) for r in red if r is not None and r.strip()]
+        actuators = [x.get("name") for x in t.findall("actuator")]
+        transmissions.append((t.get("name"), ttype, tj, actuators, red))
+    return root.get("name") or path.stem, inertial, joints, transmissions
+
+
+_JOINTS_HEAD = "joints:    # parent -> child; origin in the parent's frame, axis in the child's"
+
+
+def import_urdf(path, *, end_effector: str | None = None,
+                direct_drive: bool = False) -> tuple[str, list[str]]:
+    """The mechanism file text for a URDF, and short notes for the user. With
+    ``direct_drive`` every transmission is read as a motor on its joint (the reduction is
+    kept as a comment; motor torques are then joint torques)."""
+    path = Path(path)
+    robot, inertial, joints, transmissions = _read(path)
+    file = str(path)
+    children = {j.child for j in joints}
+    roots = [name for name in inertial if name not in children]
+    if len(roots) != 1:
+        raise URDFError(f"expected one root link, found {len(roots)}: {', '.join(roots)}", file=file)
+    base = roots[0]
+    by_parent: dict[str, list[_Joint]] = {}
+    for j in joints:
+        if j.child not in inertial or j.parent not in inertial:
+            raise URDFError(f"joint '{j.name}' names a link that is not defined", file=file)
+        by_parent.setdefault(j.parent, []).append(j)
+    # merge fixed joints: each URDF link -> (body, its frame in the body's frame)
+    owner: dict[str, tuple[str, np.ndarray]] = {base: (base, np.eye(4))}
+    bodies: dict[str, _Body] = {base: _Body()}
+    moving: list[_Joint] = []
+    stack = [base]
+    while stack:
+        link = stack.pop()
+        body, T = owner[link]
+        m, c, I = inertial[link]
+        bodies[body].add(m, T[:3, :3] @ c + T[:3, 3], T[:3, :3] @ I @ T[:3, :3].T)
+        if link != body:
+            bodies[body].merged.append(link)
+        for j in by_parent.get(link, []):
+            if j.kind == "fixed":
+                owner[j.child] = (body, T @ j.T)
+            else:
+                owner[j.child] = (j.child, np.eye(4))
+                bodies[j.child] = _Body()
+                moving.append(_Joint(j.name, j.kind, body, j.child, T @ j.T,
+                                     j.axis / np.linalg.norm(j.axis), j.mimic))
+            stack.append(j.child)
+    if not moving:
+        raise URDFError("the URDF has no revolute or continuous joint", file=file)
+    fixed_names = {j.name: j for j in joints if j.kind == "fixed"}
+    mov_children = {j.parent for j in moving}
+    leaves = [j.child for j in moving if j.child not in mov_children]
+    mimics = {j.name: j for j in moving if j.mimic}
+    if end_effector is None:
+        cand = [x for x in leaves if not any(j.child == x and j.mimic for j in moving)]
+        if len(cand) != 1:
+            raise URDFError(f"the joint tree has {len(cand)} ends ({', '.join(cand)}): choose the"
+                            " end effector with --end-effector", file=file)
+        end_effector = cand[0]
+    else:
+        if end_effector not in owner:
+            raise URDFError(f"--end-effector '{end_effector}' is not a link of the URDF", file=file)
+        end_effector = owner[end_effector][0]
+    joint_by_child = {j.child: j for j in moving}
+    # the end effector's x must be perpendicular to its joint axis: turn its frame if not
+    notes = []
+    ee_joint = joint_by_child.get(end_effector)
+    if ee_joint is None:
+        raise URDFError(f"the end effector '{end_effector}' is not moved by any joint", file=file)
+    if abs(ee_joint.axis[0]) > 1e-9:
+        R = axis_frame(ee_joint.axis)
+        E = homogeneous(R, np.zeros(3))
+        Einv = inverse_transform(E)
+        ee_joint.T = ee_joint.T @ E
+        ee_joint.axis = np.array([0.0, 0.0, 1.0])
+        b = bodies[end_effector]
+        b.first, b.second = R.T @ b.first, R.T @ b.second @ R
+        for j in moving:
+            if j.parent == end_effector:
+                j.T = Einv @ j.T
+        notes.append(f"the frame of '{end_effector}' is turned so that its z is its joint axis")
+    # transmissions
+    reductions: dict[str, tuple[str, float, str]] = {}
+    placeholders: list[str] = []
+    actuator_name: dict[str, str] = {}
+    direct_notes: dict[str, str] = {}
+    for tname, ttype, tj, tacts, red in transmissions:
+        simple = ttype.endswith("SimpleTransmission")
+        if simple and len(tj) == 1 and len(red) <= 1:
+            r = red[0] if red else 1.0
+            if abs(abs(r) - 1.0) <= 1e-12 or direct_drive:
+                actuator_name[tj[0]] = tacts[0] if tacts and tacts[0] else f"M_{tj[0]}"
+                if abs(abs(r) - 1.0) > 1e-12:
+                    direct_notes[tj[0]] = f"{tname}: reduction {r:g} not modelled (--direct-drive)"
+            else:
+                reductions[tj[0]] = (tname, r, tacts[0] if tacts else f"M_{tj[0]}")
+        elif direct_drive:
+            for x in tj:
+                direct_notes[x] = f"{tname} ({ttype or 'no type'}) not modelled (--direct-drive)"
+        else:
+            placeholders.append(f"{tname} ({ttype or 'no type'}, joints {', '.join(tj)})")
+
+    # ---- chain and roles
+    chain = [end_effector]
+    while chain[-1] != base:
+        chain.append(joint_by_child[chain[-1]].parent)
+    chain.reverse()
+    primary = set(chain[1:])
+    lines: list[str] = []
+    w = lines.append
+    w(f"# {robot}: imported by `grmtool import urdf` from {path.name}")
+    w("# Joints keep URDF's frames: origin {xyz (m), rpy (rad)} places the child frame in the")
+    w("# parent frame; the joint turns about axis (in the child frame). docs/formats.md, \"Joint")
+    w("# frames\" and \"URDF and MJCF\", says what this means and what is not imported (geometry,")
+    w("# limits, damping).")
+    if fixed_names:
+        w("# Fixed joints merged into their parent link: " + ", ".join(
+            f"{n} ({j.child} into {owner[j.child][0]})" for n, j in fixed_names.items()) + ".")
+    for note in notes:
+        w(f"# Note: {note}.")
+    w(f"name: {robot}")
+    w(f"description: \"{robot}, imported from {path.name}\"")
+    w("angle_unit: rad")
+    w("gravity: [0, 0, -9.81]")
+    w(f"base: {base}")
+    w(f"end_effector: {end_effector}        # the chain: {' -> '.join(chain)}")
+    w("")
+    w("links:     # mass (kg), centre of mass (m), inertia about it (kg m^2), in the link's frame")
+    for name, b in bodies.items():
+        m, c, I = b.about_com()
+        merged = f"   # with {', '.join(b.merged)}" if b.merged else ""
+        role = "" if name in primary or name == base else "   # secondary"
+        w(f"  {name}: {{mass: {_num(m)}, com: {_vec(c)},")
+        w(f"    inertia: {{xx: {_num(I[0, 0])}, yy: {_num(I[1, 1])}, zz: {_num(I[2, 2])},"
+          f" xy: {_num(I[0, 1])}, xz: {_num(I[0, 2])}, yz: {_num(I[1, 2])}}}}}{merged}{role}")
+    w("")
+    w(_JOINTS_HEAD)
+    for j in moving:
+        rpy = matrix_rpy(j.T[:3, :3])
+        w(f"  {j.name}: {{parent: {j.parent}, child: {j.child},   # {j.kind}")
+        w(f"    origin: {{xyz: {_vec(j.T[:3, 3])}, rpy: {_vec(rpy)}}}, axis: {_vec(j.axis)}}}")
+    # ---- gears from mimic joints and reductions
+    gear_lines: list[str] = []
+    extra_links: list[str] = []
+    extra_joints: list[str] = []
+    for j in moving:
+        if not j.mimic:
+            continue
+        leader_name, mult, offset = j.mimic
+        leader = next((x for x in moving if x.name == leader_name), None)
+        placed = None
+        if leader is not None and leader.parent == j.parent and abs(mult) > 0:
+            a_l = leader.T[:3, :3] @ leader.axis
+            a_m = j.T[:3, :3] @ j.axis
+            d = j.T[:3, 3] - leader.T[:3, 3]
+            sep = d - np.dot(d, a_l) * a_l
+            D = float(np.linalg.norm(sep))
+            if np.linalg.norm(np.cross(a_l, a_m)) < 1e-9 and D > 1e-9 and not (mult > 0 and abs(mult - 1) < 1e-9):
+                frac = Fraction(abs(mult)).limit_denominator(200)
+                zj, zk = frac.numerator, frac.denominator
+                while zj < 12 or zk < 12:
+                    zj, zk = 2 * zj, 2 * zk
+                ratio = zj / zk                   # r_j / r_k
+                # q_k = e q_j about k's axis; the gear axes' directions decide e's sign
+                e_sign = np.sign(mult) * np.sign(np.dot(a_l, a_m))
+                u = sep / D
+                if e_sign < 0:          # external: between the axes
+                    r_j = D * ratio / (1 + ratio)
+                else:                   # internal: beyond the smaller gear
+                    r_j = D * ratio / (ratio - 1) if ratio > 1 else -D * ratio / (1 - ratio)
+                point = leader.T[:3, 3] + np.dot(d, a_l) * a_l + r_j * u
+                placed = (zj, zk, point)
+        if placed is not None:
+            zj, zk, point = placed
+            gear_lines.append(f"  {j.name}_mimic: {{links: [{leader.child}, {j.child}], teeth: [{zj}, {zk}],"
+                              f" carrier: {j.parent},")
+            gear_lines.append(f"    contact: {_vec(point)}}}   # from <mimic multiplier=\"{mult:g}\">"
+                              + (f"; offset {offset:g} dropped (a turn of an axisymmetric link)" if offset else ""))
+        else:
+            gear_lines.append(f"  {j.name}_mimic: {{links: [{leader_name}_link, {j.child}], teeth: [TODO, TODO],"
+                              f" carrier: TODO,")
+            gear_lines.append(f"    contact: \"TODO: the gear pair that makes joint {j.name} follow {leader_name}"
+                              f" x {mult:g}; the URDF does not place it (give links, teeth, carrier, contact)\"}}")
+    for jname, (tname, r, act) in reductions.items():
+        j = next(x for x in moving if x.name == jname)
+        rotor = f"{act}_rotor"
+        extra_links.append(f"  {rotor}: {{mass: 0, inertia: {{axial: 0, transverse: 0}}}}"
+                           f"   # TODO: the motor rotor of {tname}")
+        extra_joints.append(f"  {act}_shaft: {{parent: {j.parent}, child: {rotor},"
+                            f" origin: \"TODO: where the motor of {tname} sits on {j.parent}\","
+                            " axis: [0, 0, 1]}")
+        gear_lines.append(f"  {tname}: {{links: [{rotor}, {j.child}], teeth: [TODO, TODO],"
+                          f" carrier: {j.parent},")
+        gear_lines.append(f"    contact: \"TODO: the mesh of the reduction {r:g} of {tname} (the URDF"
+                          " gives the ratio, not the gears)\"}")
+    if extra_links:     # motor rotors behind a reduction: after the links, the joints
+        at = lines.index(_JOINTS_HEAD) - 1
+        lines[at:at] = ["  # motor rotors behind a reduction: placeholders to fill in"] + extra_links
+        w("  # motors behind a reduction: placeholders to fill in")
+        lines.extend(extra_joints)
+    if placeholders:
+        w("")
+        w("# Transmissions the import could not turn into gear pairs (fill in a gear train):")
+        for p in placeholders:
+            w(f"#   {p}")
+        gear_lines.append(f"  TODO_transmissions: \"TODO: gear pairs for {'; '.join(placeholders)}\"")
+    if gear_lines:
+        w("")
+        w("gears:     # [actuator side, output side]; contact point in the carrier's frame")
+        lines.extend(gear_lines)
+    w("")
+    w("actuators: # one motor per driven joint")
+    for j in moving:
+        if j.mimic:
+            continue
+        if j.name in reductions:
+            tname, r, act = reductions[j.name]
+            w(f"  {act}: {{joint: {act}_shaft}}   # through the reduction {r:g} of {tname}")
+        else:
+            note = f"   # {direct_notes[j.name]}" if j.name in direct_notes else ""
+            w(f"  {actuator_name.get(j.name, 'M_' + j.name)}: {{joint: {j.name}}}{note}")
+    return "\n".join(lines) + "\n", notes
