@@ -68,3 +68,9 @@ def test_prismatic_joint_is_refused_naming_it(tmp_path):
     assert not (tmp_path / "panda.yaml").exists()
 
 
+
+
+def test_import_urdf_help_lists_its_options():
+    out = " ".join(ok("import", "urdf", "--help").stdout.split())
+    for opt in ("--out", "--end-effector", "--direct-drive"):
+        assert opt in out

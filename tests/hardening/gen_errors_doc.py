@@ -104,6 +104,13 @@ LOADER_RULES: dict[str, tuple[str, str]] = {
                                               " secondary links are not tied to the joints"
                                               " (two pairs between the same links, say).",
                                               "Fix which links the pairs join."),
+    "joint-dh-and-axis": ("A joint placed both by dh and by origin/axis.", "Keep one form."),
+    "joint-origin-without-axis": ("A joint with an origin but no axis (URDF's default [1, 0, 0]"
+                                  " is not assumed).", "Give axis: [x, y, z]."),
+    "joint-zero-axis": ("A zero axis vector.", "Give the joint's direction."),
+    "end-effector-x-along-axis": ("The end effector's x axis is not perpendicular to its joint"
+                                  " axis (its frame is the load frame and the joint frame's x).",
+                                  "Turn the end effector's frame with the joint's origin rpy."),
 }
 
 INTRO = """# Error messages

@@ -550,7 +550,30 @@ CASES: list[Case] = [
          "`grmtool trajectory --end` with the wrong number of angles.",
          "Give one angle per primary joint.",
          args=_cmd("trajectory", PAPER, "--out", "{out}", "--end", "10,20")),
+    Case("import-prismatic-joint", CMD, lambda folder: _urdf(folder, "prismatic"), None, None,
+         ("joint 'slide' is prismatic: grmtool models revolute joints only",),
+         "`grmtool import urdf` of a URDF with a prismatic (or floating, planar) joint.",
+         "Remove the joint from the URDF, or make it fixed at a chosen position.",
+         args=lambda folder, made: ["import", "urdf", made, "--out", folder / "robot.yaml"]),
+    Case("export-out-is-folder", OUT, lambda folder: _folder(folder / "robot.urdf"), None, None,
+         ("is a folder; --out names the file to write",),
+         "`grmtool export --out` (or `grmtool import urdf --out`) names a folder.",
+         "Name the file to write.",
+         args=lambda folder, made: ["export", PAPER, "--format", "urdf", "--out", made]),
 ]
+
+
+def _folder(path: Path) -> Path:
+    path.mkdir()
+    return path
+
+
+def _urdf(folder: Path, kind: str) -> Path:
+    path = folder / "robot.urdf"
+    path.write_text(f"<robot name='r'><link name='a'/><link name='b'/><joint name='slide'"
+                    f" type='{kind}'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>"
+                    "</joint></robot>", encoding="utf-8")
+    return path
 
 IDS = [c.id for c in CASES]
 assert len(set(IDS)) == len(IDS), "case ids must be unique"

@@ -215,6 +215,17 @@ CASES = [
     pytest.param([("  g73: {links: [shaft7, hand], teeth: [20, 40], carrier: upper, contact: [-0.05, 0, -0.025], pressure_angle: 20}", G45)],
                  "gears", "gears:", ["do not determine the rotation", "m6, shaft7"],
                  id="gear-pairs-leave-secondary-links-free"),
+    # ---- joints placed by origin and axis (docs/formats.md, "Joint frames")
+    pytest.param([("  waist:    {parent: base,   child: column, dh: {a: 0,     alpha: 90, d: 0.40,  theta: 0}}", "  waist:    {parent: base, child: column, dh: {d: 0.4}, axis: [0, 0, 1]}")],
+                 "joints.waist", "  waist:", ["either by dh or by origin and axis"],
+                 id="joint-dh-and-axis"),
+    pytest.param([("  waist:    {parent: base,   child: column, dh: {a: 0,     alpha: 90, d: 0.40,  theta: 0}}", "  waist:    {parent: base, child: column, origin: {xyz: [0, 0, 0.4]}}")],
+                 "joints.waist", "  waist:", ["needs its axis"], id="joint-origin-without-axis"),
+    pytest.param([("  waist:    {parent: base,   child: column, dh: {a: 0,     alpha: 90, d: 0.40,  theta: 0}}", "  waist:    {parent: base, child: column, origin: {xyz: [0, 0, 0.4]}, axis: [0, 0, 0]}")],
+                 "joints.waist", "  waist:", ["non-zero direction"], id="joint-zero-axis"),
+    pytest.param([("  elbow:    {parent: upper,  child: hand,   dh: {a: 0,     alpha: 90, d: 0,     theta: 0}}", "  elbow:    {parent: upper,  child: hand, origin: {rpy: [90, 0, 0]}, axis: [1, 0, 0]}")],
+                 "joints.elbow.axis", "  elbow:", ["x axis perpendicular to its joint's axis"],
+                 id="end-effector-x-along-axis"),
 ]
 
 
