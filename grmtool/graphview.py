@@ -6,6 +6,15 @@ import numpy as np
 from .model.mechanism import Mechanism
 
 
+
+def _in_file_frame(mech, link: int, point) -> np.ndarray:
+    """A point of ``link``'s internal frame in the frame the file gives it in (they differ
+    for joints placed by origin/axis)."""
+    E = getattr(mech, "frame_in_file", None)
+    if E is None:
+        return np.asarray(point)
+    return E[link][:3, :3] @ np.asarray(point) + E[link][:3, 3]
+
 def graph_data(mech: Mechanism) -> dict:
     """The mechanism's structure: links, joints, gear pairs, structure matrix, lines,
     solve order. Angles in degrees, lengths in m."""
@@ -48,8 +57,8 @@ def graph_data(mech: Mechanism) -> dict:
             "radii": [float(gs.radius_j[u]), float(gs.radius_k[u])],
             "cone_angles": [float(np.rad2deg(gs.cone_j[u])), float(np.rad2deg(gs.cone_k[u]))],
             "pressure_angle": float(np.rad2deg(np.arctan(gs.tan_pressure[u]))),
-            "contact": [float(x) for x in gs.contact_in_carrier[u]],
-            "contact_typed": [float(x) for x in gs.contact_typed[u]],
+            "contact": [float(x) for x in _in_file_frame(mech, gs.carrier[u], gs.contact_in_carrier[u])],
+            "contact_typed": [float(x) for x in _in_file_frame(mech, gs.carrier[u], gs.contact_typed[u])],
             "contact_moved": float(np.linalg.norm(gs.contact_in_carrier[u] - gs.contact_typed[u])),
             "fundamental_circuit": list(topo.circuits[u]),
         }

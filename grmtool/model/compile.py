@@ -249,7 +249,8 @@ def _frames_general(ctx: _Context, order: list[str], n: int, joint_of: dict[str,
     axis, its origin on it and its x along joint i's frame x (perpendicular to joint i's
     axis and to the next one's: their common normal, or the child frame's x made
     perpendicular to the axis where the two are parallel). Returns the kinematic
-    constants of :func:`_frames` and E (L, 4, 4)."""
+    constants of :func:`_frames`, E (L, 4, 4) and the distance of each joint's bearing
+    centre along its axis from the internal origin it turns about (L-1,)."""
     L = len(order)
     index = {name: i for i, name in enumerate(order)}
     split = {i: _joint_split(ctx, joint_of[order[i]], i <= n) for i in range(1, L)}
@@ -272,9 +273,11 @@ def _frames_general(ctx: _Context, order: list[str], n: int, joint_of: dict[str,
                 x = c if np.dot(c, x0) >= 0 else -c
         beta[i] = np.arctan2(x[1], x[0])
     E = np.tile(np.eye(4), (L, 1, 1))
-    # base: z along joint 1's axis, origin on it, x the base's x made perpendicular
+    # base: z along joint 1's axis, origin on it nearest the file's base origin (so the
+    # two coincide when the axis passes through it), x the base's x made perpendicular
     P1 = split[1][0]
-    E[0] = homogeneous(axis_frame(P1[:3, 2]), P1[:3, 3])
+    z1, p1 = P1[:3, 2], P1[:3, 3]
+    E[0] = homogeneous(axis_frame(z1), p1 - np.dot(p1, z1) * z1)
     for i in range(1, n):
         P, F = split[i]
         x_in_child = F[:3, :3].T @ np.array([np.cos(beta[i]), np.sin(beta[i]), 0.0])
@@ -296,18 +299,22 @@ def _frames_general(ctx: _Context, order: list[str], n: int, joint_of: dict[str,
     p_child = np.zeros((L, 3))
     fixed_rot = np.tile(np.eye(3), (L, 1, 1))
     fixed_origin = np.zeros((L, 3))
+    shift = np.zeros(L)
     for i in range(1, n + 1):
         P, F = split[i]
+        # joint frame i at zero angle in N_{i-1}: a turn about z and a shift along it (the
+        # bearing centre, the joint's origin, sits that far along the axis from o_{i-1})
         Z = inverse_transform(E[i - 1]) @ P @ homogeneous(rot_z(beta[i]), np.zeros(3))
         theta_offset[i] = np.arctan2(Z[1, 0], Z[0, 0])
-        assert np.allclose(Z, homogeneous(rot_z(theta_offset[i]), np.zeros(3)), atol=1e-9)
-        C = homogeneous(rot_z(-beta[i]), np.zeros(3)) @ F @ E[i]
+        shift[i] = Z[2, 3]
+        assert np.allclose(Z, homogeneous(rot_z(theta_offset[i]), [0.0, 0.0, shift[i]]), atol=1e-9)
+        C = homogeneous(np.eye(3), [0.0, 0.0, shift[i]]) @ homogeneous(rot_z(-beta[i]), np.zeros(3)) @ F @ E[i]
         rx[i] = C[:3, :3]
         p_child[i] = C[:3, :3].T @ C[:3, 3]
     for i in range(n + 1, L):
         X = inverse_transform(E[index[parent_of[order[i]]]]) @ split[i][0]
         fixed_rot[i], fixed_origin[i] = X[:3, :3], X[:3, 3]
-    return (theta_offset, rx, p_child, fixed_rot, fixed_origin), E
+    return (theta_offset, rx, p_child, fixed_rot, fixed_origin), E, shift[1:]
 
 
 def _reference_pose(parent, n, theta_offset, rx, p_child, fixed_rot, fixed_origin):
@@ -496,9 +503,9 @@ def compile_mechanism(spec: MechanismSpec, lines: LineMap | None = None,
     parent = np.array([-1] + [index[parent_of[x]] for x in order[1:]], dtype=int)
     joint_names = tuple(joint_of[x] for x in order[1:])
     if any(j.urdf_form for j in spec.joints.values()):
-        consts, to_internal = _frames_general(ctx, order, n, joint_of, parent_of)
+        consts, to_internal, bearing_shift = _frames_general(ctx, order, n, joint_of, parent_of)
     else:
-        consts, to_internal = _frames(ctx, order, n, joint_of), None
+        consts, to_internal, bearing_shift = _frames(ctx, order, n, joint_of), None, 0.0
     theta_offset, rx, p_child, fixed_rot, fixed_origin = consts
     mass, com, inertia = _mass_properties(ctx, order, n, to_internal)
     gravity = np.array(spec.gravity, dtype=float)
@@ -577,7 +584,7 @@ def compile_mechanism(spec: MechanismSpec, lines: LineMap | None = None,
                     circuits=tuple(circuits))
     load = spec.load
     bearing = np.array([(spec.joints[j].bearing.offset if spec.joints[j].bearing else 0.0)
-                        for j in joint_names])
+                        for j in joint_names]) + bearing_shift
     mech = Mechanism(
         name=spec.name, description=spec.description, source=file,
         gravity=gravity, link_names=tuple(order),
@@ -589,7 +596,7 @@ def compile_mechanism(spec: MechanismSpec, lines: LineMap | None = None,
         load_force=np.array(load.force if load else [0.0] * 3, dtype=float),
         load_moment=np.array(load.moment if load else [0.0] * 3, dtype=float),
         load_point=np.array(load.point if load else [0.0] * 3, dtype=float),
-        topology=topo, warnings=tuple(warnings), spec=spec)
+        topology=topo, warnings=tuple(warnings), spec=spec, frame_in_file=to_internal)
     _freeze(mech)
     return mech
 

@@ -140,6 +140,9 @@ class Mechanism:
     spec: object | None = field(default=None, repr=False, compare=False)
     # ^ the validated MechanismSpec this was compiled from (frozen; its sizing keys feed
     #   the report and the sweep's "sizing" metric)
+    frame_in_file: np.ndarray | None = field(default=None, repr=False, compare=False)
+    # ^ (L, 4, 4) each link's internal frame in the frame its file gives (E_i, N_i = U_i E_i;
+    #   docs/formats.md "Joint frames"), None when they are the same (a D-H file)
 
     # ---- sizes and index helpers (cheap, derived) ----
     @property

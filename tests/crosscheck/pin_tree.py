@@ -174,9 +174,57 @@ class Tree:
         return vw.linear + np.cross(vw.angular, np.asarray(point_world, dtype=float))
 
     def axis_world(self, link: str) -> tuple[np.ndarray, np.ndarray]:
-        """(point, unit direction) of the axis the link turns about (its own joint's z)."""
+        """(point, unit direction) of the axis the link turns about (its own joint's z, or
+        its axis for an origin/axis joint)."""
         oMi = self.data.oMi[self.link_jid[link]]
-        return oMi.translation.copy(), oMi.rotation[:, 2].copy()
+        return oMi.translation.copy(), oMi.rotation @ self.axis_local(self.joint_of_link[link])
+
+    # ---- grmtool's joint frames (design/model.md section 2; docs/formats.md "Joint frames")
+    def axis_local(self, joint: str) -> np.ndarray:
+        """Unit joint axis in its Pinocchio joint frame."""
+        j = self.raw["joints"][joint]
+        if "axis" not in j:
+            return np.array([0.0, 0.0, 1.0])
+        a = np.asarray(j["axis"], dtype=float)
+        return a / np.linalg.norm(a)
+
+    def joint_frame_rotation(self, joint: str, q: float) -> np.ndarray:
+        """R with v_grmtool = R v_pin: a vector in the Pinocchio joint frame (turned by the
+        joint angle q) expressed in grmtool's joint frame. D-H: the frames coincide for a
+        primary joint; a secondary one's grmtool frame does not turn (Rz(q)). origin/axis
+        (the documented rule): z = axis, x = the common normal of the axis and the next
+        primary joint's axis (towards the child frame's x), else the child's x (its y when
+        x is along the axis) made perpendicular to the axis; a secondary joint's frame is
+        that frame at q = 0."""
+        j = self.raw["joints"][joint]
+        secondary = joint not in self.primary_joints
+        if "axis" not in j:
+            return rot_z(q) if secondary else np.eye(3)
+        a = self.axis_local(joint)
+        hint = np.array([1.0, 0.0, 0.0])
+        if np.linalg.norm(hint - np.dot(hint, a) * a) < 1e-6:
+            hint = np.array([0.0, 1.0, 0.0])
+        x = hint - np.dot(hint, a) * a
+        x /= np.linalg.norm(x)
+        if not secondary:
+            k = self.primary_joints.index(joint)
+            if k + 1 < len(self.primary_joints):
+                nxt = self.raw["joints"][self.primary_joints[k + 1]]
+                if "axis" in nxt:
+                    o = nxt.get("origin") or {}
+                    to_rad = 1.0 if self.raw.get("angle_unit", "deg") == "rad" else np.pi / 180.0
+                    Ro = pin.rpy.rpyToMatrix(np.asarray(o.get("rpy", [0.0] * 3), dtype=float) * to_rad)
+                    n = Ro @ self.axis_local(self.primary_joints[k + 1])
+                else:
+                    n = np.array([0.0, 0.0, 1.0])
+                c = np.cross(a, n)
+                if np.linalg.norm(c) > 1e-9:
+                    c /= np.linalg.norm(c)
+                    x = c if np.dot(c, x) >= 0 else -c
+        K = np.column_stack([x, np.cross(a, x), a])
+        if secondary:
+            return K.T @ pin.AngleAxis(q, a).matrix()
+        return K.T
 
     def potential_energy(self, joint_names, q) -> float:
         """V = -M g . c (zero at the base origin), from Pinocchio's centre of mass."""

@@ -107,14 +107,17 @@ def test_random_origin_axis_arm_equals_rnea(seed, n, unit):
     for i in range(n):
         err = np.abs(res.motor_torque[f"M{i + 1}"] - tau[:, i]).max()
         assert err <= 1e-10 * scale, f"M{i + 1}: {err:.3e} of {scale:.3e}"
-    # the joint reaction's axial moment is the motor torque; the force magnitude is the
-    # magnitude of Pinocchio's transmitted force (frames differ only by a turn about z)
+    # the joint reaction is the force Pinocchio's parent transmits to the child, in the
+    # joint frame of the documented rule (pin_tree.Tree.joint_frame_rotation)
     for s in range(len(theta)):
         tree.rnea(names, theta[s], theta_d[s], theta_dd[s], tree.load_fext())
         for i, j in enumerate(names):
-            f = tree.data.f[tree.joint_id[j]].linear
-            np.testing.assert_allclose(np.linalg.norm(res.joint_force[s, i]), np.linalg.norm(f),
-                                       rtol=1e-10, atol=1e-10 * scale)
+            f = tree.data.f[tree.joint_id[j]]
+            R = tree.joint_frame_rotation(j, theta[s, i])
+            np.testing.assert_allclose(res.joint_force[s, i], R @ f.linear, rtol=0,
+                                       atol=1e-10 * np.abs(f.linear).max())
+            np.testing.assert_allclose(res.joint_moment[s, i], (R @ f.angular)[:2], rtol=0,
+                                       atol=1e-10 * scale)
 
 
 def test_geared_mechanism_in_origin_axis_form_equals_tree_dynamics():
@@ -158,3 +161,17 @@ def test_end_effector_x_must_be_perpendicular_to_its_axis():
     with pytest.raises(MechanismError) as exc:
         compile_mechanism(parse_spec(raw))
     assert "joints.elbow.axis" in str(exc.value) and "perpendicular" in str(exc.value)
+
+
+def test_graph_shows_contact_points_in_the_file_frames():
+    from grmtool.graphview import graph_data
+    path = next(p for p in MECHS if p.stem == "paper-3dof")
+    raw = yaml.safe_load(path.read_text())
+    new = dh_to_origin_axis(raw)
+    g_new = graph_data(compile_mechanism(parse_spec(new)))["gear_pairs"]
+    for name, gear in new["gears"].items():
+        np.testing.assert_allclose(g_new[name]["contact_typed"], gear["contact"], atol=1e-15)
+    # the exact pitch points are the same physical points: moved by the same distance
+    g_dh = graph_data(compile_mechanism(parse_spec(raw)))["gear_pairs"]
+    for name in raw["gears"]:
+        assert abs(g_new[name]["contact_moved"] - g_dh[name]["contact_moved"]) < 1e-12

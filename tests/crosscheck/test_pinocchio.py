@@ -69,6 +69,17 @@ def _random_arm(rng, n: int, unit: str) -> dict:
     return with_random_load(raw, rng)
 
 
+def _contact_in_file(mech, u: int) -> np.ndarray:
+    """The exact pitch point of pair u in its carrier's frame as the file gives it (the
+    compiled one is in the internal frame, which differs for origin/axis joints:
+    docs/formats.md "Joint frames")."""
+    c = mech.gears.contact_in_carrier[u]
+    if mech.frame_in_file is None:
+        return c
+    E = mech.frame_in_file[mech.gears.carrier[u]]
+    return E[:3, :3] @ c + E[:3, 3]
+
+
 def _tree_motion(mech, theta, theta_d, theta_dd):
     G = mech.G
     return theta @ G.T, theta_d @ G.T, theta_dd @ G.T
@@ -189,7 +200,7 @@ def test_mesh_velocities_match(path):
         tree.forward(mech.joint_names, q[s], v[s])
         for u in range(len(gs.names)):
             lj, lk, lc = (mech.link_names[i] for i in (gs.link_j[u], gs.link_k[u], gs.carrier[u]))
-            p = tree.link_placement(lc).act(gs.contact_in_carrier[u])
+            p = tree.link_placement(lc).act(_contact_in_file(mech, u))
             vj[s, u] = tree.point_velocity(lj, p)
             vk[s, u] = tree.point_velocity(lk, p)
             vrel[s, u] = vj[s, u] - tree.point_velocity(lc, p)
@@ -217,7 +228,7 @@ def test_pitch_point_geometry(path):
         lj, lk, lc = (mech.link_names[i] for i in (gs.link_j[u], gs.link_k[u], gs.carrier[u]))
         assert [lj, lk, lc] == [*g["links"], g["carrier"]]
         Mc = tree.link_placement(lc)
-        p = Mc.act(gs.contact_in_carrier[u])
+        p = Mc.act(_contact_in_file(mech, u))
         typed = Mc.act(np.asarray(g["contact"], dtype=float))
         radii = []
         for link in (lj, lk):
@@ -271,7 +282,7 @@ def test_contact_forces_balance_tree(path, tmp_path):
         fext = tree.load_fext()
         for u in range(len(gs.names)):
             lj, lk, lc = (mech.link_names[i] for i in (gs.link_j[u], gs.link_k[u], gs.carrier[u]))
-            p = tree.link_placement(lc).act(gs.contact_in_carrier[u])
+            p = tree.link_placement(lc).act(_contact_in_file(mech, u))
             x, y, z = _mesh_frame(tree, lj, p)
             F = res.radial.array[s, u] * x + res.tangential.array[s, u] * y + res.axial.array[s, u] * z
             tree.add_point_force(fext, lj, F, p)
@@ -279,12 +290,13 @@ def test_contact_forces_balance_tree(path, tmp_path):
         tau[s] = tree.rnea(mech.joint_names, q[s], v[s], a[s], fext)
         for jj, jname in enumerate(mech.joint_names):
             f = tree.data.f[tree.joint_id[jname]]
-            fl, ml = f.linear, f.angular - np.cross([0.0, 0.0, offsets[jj]], f.linear)
-            if jj >= mech.n_primary:
-                # grmtool's secondary joint frame is frame j (fixed in the carrier); the
-                # Pinocchio joint frame has turned by q_j about z from it
-                Rz = rot_z(q[s, jj])
-                fl, ml = Rz @ fl, Rz @ ml
+            axis = tree.axis_local(jname)
+            fl, ml = f.linear, f.angular - np.cross(offsets[jj] * axis, f.linear)
+            # grmtool's joint frame: a secondary one is fixed in the carrier (the Pinocchio
+            # joint frame has turned by q_j about the axis from it); for origin/axis joints
+            # its x follows the documented rule (pin_tree.Tree.joint_frame_rotation)
+            R = tree.joint_frame_rotation(jname, q[s, jj])
+            fl, ml = R @ fl, R @ ml
             jf[s, jj], jm[s, jj] = fl, ml
 
     expected_tau = np.zeros((N, J))
@@ -321,7 +333,7 @@ def test_separating_force_geometry(path):
         tree.forward(mech.joint_names, q[s])
         for u, name in enumerate(gs.names):
             lj, lk, lc = (mech.link_names[i] for i in (gs.link_j[u], gs.link_k[u], gs.carrier[u]))
-            p = tree.link_placement(lc).act(gs.contact_in_carrier[u])
+            p = tree.link_placement(lc).act(_contact_in_file(mech, u))
             x, _, z = _mesh_frame(tree, lj, p)
             (oj, zj), (ok, zk) = tree.axis_world(lj), tree.axis_world(lk)
             if np.linalg.norm(np.cross(zj, zk)) < 1e-9:

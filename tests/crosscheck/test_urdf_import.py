@@ -154,3 +154,50 @@ def test_unusable_urdf_errors(tmp_path, body, words):
     with pytest.raises(URDFError) as exc:
         import_urdf(f)
     assert words in str(exc.value)
+
+
+# ---- the shipped example: an imported UR5 with a bevel-gear wrist drive -----------------
+
+EXAMPLE = Path(__file__).resolve().parents[2] / "docs" / "examples" / "ur5-bevel-wrist.yaml"
+
+
+@needs_robots
+def test_example_arm_is_the_import_of_the_ur5_urdf():
+    """The example's links and joints (bar the added ones) are what the import writes."""
+    import yaml
+    fresh = yaml.safe_load(import_urdf(ROBOTS / ARMS[0])[0])
+    shipped = yaml.safe_load(EXAMPLE.read_text())
+    for key in ("links", "joints"):
+        added = {k for k in shipped[key] if k not in fresh[key]}
+        assert added == {"wrist_1_shaft"} if key == "links" else added == {"wrist_1_drive"}
+        for name, value in fresh[key].items():
+            assert shipped[key][name] == value, name
+
+
+@needs_robots
+def test_example_with_a_massless_shaft_is_the_urdf_through_its_structure_matrix(tmp_path):
+    """With the shaft's mass removed the geared arm is the UR5 of the URDF: its motor
+    torques are A^{-1} tau, tau from Pinocchio's rnea on the URDF (virtual work)."""
+    text = EXAMPLE.read_text().replace(
+        "wrist_1_shaft: {mass: 0.45, com: [0, 0, 0.155], inertia: {axial: 4.0e-5, transverse: 3.7e-3}}",
+        "wrist_1_shaft: {mass: 0, com: [0, 0, 0], inertia: {axial: 0, transverse: 0}}")
+    f = tmp_path / "massless.yaml"
+    f.write_text(text, encoding="utf-8")
+    mech = grmtool.load_mechanism(f)
+    model = pin.buildModelFromUrdf(str(ROBOTS / ARMS[0]))
+    data = model.createData()
+    names = list(mech.primary_joint_names)
+    rng = np.random.default_rng(4)
+    N = 12
+    theta = rng.uniform(-np.pi, np.pi, (N, 6))
+    theta_d, theta_dd = rng.normal(0, 2, (N, 6)), rng.normal(0, 5, (N, 6))
+    res = grmtool.inverse_dynamics(mech, theta, theta_d, theta_dd)
+    for s in range(N):
+        qp, vp, ap = _pin_vectors(model, names, theta[s], theta_d[s], theta_dd[s])
+        t = pin.rnea(model, data, qp, vp, ap)
+        tau = np.array([t[model.joints[model.getJointId(x)].idx_v] for x in names])
+        xi = np.linalg.solve(mech.A, tau)
+        got = np.array([res.motor_torque[a][s] for a in mech.actuator_names])
+        np.testing.assert_allclose(got, xi, rtol=0, atol=1e-10 * np.abs(xi).max())
+    # the wrist motor turns twice as fast as its joint (20:40) and so gives half the torque
+    assert abs(abs(mech.A[3, 3]) - 2.0) < 1e-12
