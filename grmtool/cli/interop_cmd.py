@@ -24,7 +24,7 @@ def export(
     """Write the mechanism's spanning tree as URDF or MJCF: every link a body with its exact
     inertia, gear couplings as mimic joints (URDF) or equality constraints (MJCF)."""
     from .. import load_mechanism
-    from ..interop.export import couplings, export_text
+    from ..interop.export import MJCF_MIN_MASS, couplings, export_text, massless_bodies
     from ..interop.files import write_text_atomic
     mech = load_mechanism(mechanism)
     write_text_atomic(out, export_text(mech, fmt.value))
@@ -33,6 +33,9 @@ def export(
     if fmt == ExportFormat.urdf and lost:
         msg += (f"; not expressible as URDF mimic (a joint following several joints):"
                 f" {', '.join(lost)}")
+    if fmt == ExportFormat.mjcf and massless_bodies(mech):
+        msg += (f"; massless links given {MJCF_MIN_MASS:g} kg for MuJoCo:"
+                f" {', '.join(massless_bodies(mech))}")
     _console().print(msg, markup=False)
 
 

@@ -126,11 +126,18 @@ def to_mjcf(mech: Mechanism) -> str:
     """MJCF text of the spanning tree (MuJoCo)."""
     root = ET.Element("mujoco", model=mech.name)
     root.append(ET.Comment(f" written by grmtool export from {mech.source or mech.name} "))
+    mass, com, inertia = exported_mass_properties(mech)
+    light = massless_bodies(mech)
+    bounds = {"boundmass": "0", "boundinertia": "0"}
+    if light:       # MuJoCo refuses moving bodies without mass or inertia
+        bounds = {"boundmass": repr(MJCF_MIN_MASS), "boundinertia": repr(MJCF_MIN_INERTIA)}
+        root.append(ET.Comment(f" massless in the mechanism, given {MJCF_MIN_MASS:g} kg and"
+                               f" {MJCF_MIN_INERTIA:g} kg m^2 (MuJoCo needs mass on moving"
+                               f" bodies): {', '.join(light)} "))
     ET.SubElement(root, "compiler", angle="radian", autolimits="true", balanceinertia="false",
-                  boundmass="0", boundinertia="0")
+                  **bounds)
     ET.SubElement(root, "option", gravity=_num(mech.gravity))
     world = ET.SubElement(root, "worldbody")
-    mass, com, inertia = exported_mass_properties(mech)
     X = joint_placements(mech)
     bodies = {0: world}
     for i in range(1, mech.n_links):
@@ -163,6 +170,18 @@ def to_mjcf(mech: Mechanism) -> str:
     if equalities:
         ET.SubElement(root, "equality").extend(equalities)
     return _indent(root)
+
+
+MJCF_MIN_MASS = 1e-9       # kg, MuJoCo's compiler bound for massless moving bodies
+MJCF_MIN_INERTIA = 1e-15   # kg m^2
+
+
+def massless_bodies(mech: Mechanism) -> list[str]:
+    """Moving links without mass or with a zero principal moment of inertia (MuJoCo refuses
+    them; the MJCF gives them MJCF_MIN_MASS and MJCF_MIN_INERTIA)."""
+    _, _, inertia = exported_mass_properties(mech)
+    return [mech.link_names[i] for i in range(1, mech.n_links)
+            if mech.mass[i] <= 0 or np.linalg.eigvalsh(inertia[i]).min() <= 0]
 
 
 def export_text(mech: Mechanism, fmt: str) -> str:

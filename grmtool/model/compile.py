@@ -177,9 +177,11 @@ def _mass_properties(ctx: _Context, order: list[str], n: int, to_internal: np.nd
             scale = max(float(np.abs(I).max()), 1e-300)
             if (abs(I[0, 0] - I[1, 1]) > 1e-9 * scale or
                     max(abs(I[0, 1]), abs(I[0, 2]), abs(I[1, 2])) > 1e-9 * scale):
+                about = ("z axis (xx = yy, xy = xz = yz = 0)" if to_internal is None else
+                         "joint axis (its inertia the same about every line through the centre"
+                         " of mass perpendicular to the axis)")
                 raise ctx.fail(path, f"secondary link '{name}' must be axisymmetric about its"
-                               " z axis (xx = yy, xy = xz = yz = 0); write"
-                               " {axial: J, transverse: I}")
+                               f" {about}; write {{axial: J, transverse: I}}")
         elif i <= n and link.inertia.axial is not None and i > 0:
             pass    # {axial, transverse} on a primary link: diag(I, I, J), allowed
         _check_inertia(ctx, path, inertia[i])

@@ -135,3 +135,26 @@ def test_mjcf_export_body_poses_equal_grmtool_kinematics(path, tmp_path):
                 p_want = p_b
             scale = max(1.0, float(np.abs(motion.origin[s]).max()))
             np.testing.assert_allclose(p_want, motion.origin[s, i], rtol=0, atol=1e-12 * scale)
+
+
+def test_mjcf_gives_massless_links_a_bound_mujoco_accepts(tmp_path):
+    """A link without mass (allowed in a mechanism) would be refused by MuJoCo: the export
+    sets the compiler's mass bound and names the link in a comment."""
+    mujoco = pytest.importorskip("mujoco")
+    import yaml
+    from grmtool.model.compile import compile_mechanism
+    from grmtool.schema import parse_spec
+    path = next(p for p in MECHS if p.stem == "paper-3dof")
+    raw = yaml.safe_load(path.read_text())
+    raw["links"]["m6"] = {}
+    mech = compile_mechanism(parse_spec(raw))
+    text = to_mjcf(mech)
+    assert "massless in the mechanism" in text and "m6" in text
+    model = mujoco.MjModel.from_xml_string(text)
+    b = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "m6")
+    assert 0 < model.body_mass[b] <= 1e-9
+    # the other bodies keep their exact masses
+    for i, name in enumerate(mech.link_names[1:], start=1):
+        if name != "m6":
+            bi = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+            assert model.body_mass[bi] == pytest.approx(mech.mass[i], rel=1e-15)

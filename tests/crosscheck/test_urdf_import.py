@@ -201,3 +201,27 @@ def test_example_with_a_massless_shaft_is_the_urdf_through_its_structure_matrix(
         np.testing.assert_allclose(got, xi, rtol=0, atol=1e-10 * np.abs(xi).max())
     # the wrist motor turns twice as fast as its joint (20:40) and so gives half the torque
     assert abs(abs(mech.A[3, 3]) - 2.0) < 1e-12
+
+
+@needs_robots
+def test_import_then_export_gives_the_same_robot_to_pinocchio(tmp_path):
+    """UR5 URDF -> grmtool import -> grmtool export URDF -> Pinocchio: the same joint torques
+    as Pinocchio on the original URDF (the link frames differ, the robot does not)."""
+    from grmtool.interop.export import to_urdf
+    urdf = ROBOTS / ARMS[0]
+    f = tmp_path / "ur5.yaml"
+    f.write_text(import_urdf(urdf)[0], encoding="utf-8")
+    mech = grmtool.load_mechanism(f)
+    back = tmp_path / "back.urdf"
+    back.write_text(to_urdf(mech), encoding="utf-8")
+    m1, m2 = pin.buildModelFromUrdf(str(urdf)), pin.buildModelFromUrdf(str(back))
+    d1, d2 = m1.createData(), m2.createData()
+    names = list(mech.joint_names)
+    rng = np.random.default_rng(9)
+    for _ in range(10):
+        q, v, a = rng.uniform(-3, 3, 6), rng.normal(0, 2, 6), rng.normal(0, 5, 6)
+        t1 = pin.rnea(m1, d1, *_pin_vectors(m1, names, q, v, a))
+        t2 = pin.rnea(m2, d2, *_pin_vectors(m2, names, q, v, a))
+        t1 = np.array([t1[m1.joints[m1.getJointId(x)].idx_v] for x in names])
+        t2 = np.array([t2[m2.joints[m2.getJointId(x)].idx_v] for x in names])
+        np.testing.assert_allclose(t2, t1, rtol=0, atol=1e-10 * np.abs(t1).max())
