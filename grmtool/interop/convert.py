@@ -14,7 +14,7 @@ import copy
 
 import numpy as np
 
-from ..model.frames import dh_transform, homogeneous, matrix_rpy, rot_z
+from ..model.frames import dh_transform, homogeneous, matrix_rpy, rot_z, rpy_matrix
 
 
 def _chain(raw: dict) -> list[str]:
@@ -66,9 +66,8 @@ def dh_to_origin_axis(raw: dict) -> dict:
     for link in raw["links"]:
         E[link] = np.eye(4)
         if link in primary:
-            dh = raw["joints"][joint_of[link]].get("dh")
-            if dh is not None or "axis" not in raw["joints"][joint_of[link]]:
-                dh = dh or {}
+            if "axis" not in raw["joints"][joint_of[link]]:
+                dh = raw["joints"][joint_of[link]].get("dh") or {}
                 E[link] = dh_transform(float(dh.get("a", 0.0)), float(dh.get("alpha", 0.0)) * to_rad,
                                        float(dh.get("d", 0.0)), 0.0)
     for name, joint in raw["joints"].items():
@@ -76,8 +75,6 @@ def dh_to_origin_axis(raw: dict) -> dict:
         Ep = E[joint["parent"]]
         if "axis" in joint:
             o = joint.get("origin") or {}
-            T = homogeneous(np.eye(3), np.zeros(3))
-            from ..model.frames import rpy_matrix
             T = homogeneous(rpy_matrix(np.array(o.get("rpy", [0, 0, 0]), dtype=float) * to_rad),
                             o.get("xyz", [0.0, 0.0, 0.0]))
             new["origin"] = _origin(Ep @ T, to_rad)

@@ -16,6 +16,8 @@
 """
 from __future__ import annotations
 
+import json
+import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from fractions import Fraction
@@ -92,6 +94,18 @@ def _num(x: float) -> str:
     return repr(x)
 
 
+_PLAIN = re.compile(r"[A-Za-z_][A-Za-z0-9_.\-]*\Z")
+_YAML_WORDS = {"y", "n", "yes", "no", "on", "off", "true", "false", "null", "todo"}
+
+
+def _q(name: str) -> str:
+    """A name as a YAML scalar: plain where that reads back as the same string, else
+    double-quoted."""
+    if _PLAIN.match(name) and name.lower() not in _YAML_WORDS:
+        return name
+    return json.dumps(name)
+
+
 def _vec(v) -> str:
     return "[" + ", ".join(_num(x) for x in v) + "]"
 
@@ -131,8 +145,9 @@ def _read(path: Path):
         p, c = j.find("parent"), j.find("child")
         if p is None or c is None:
             raise URDFError(f"joint '{name}' needs <parent link> and <child link>", file=str(path))
-        axis = _floats(j.find("axis").get("xyz") if j.find("axis") is not None else None, 3,
-                       0.0, f"joint '{name}' axis") if j.find("axis") is not None else np.array([1.0, 0, 0])
+        ax = j.find("axis")          # URDF's default axis is [1, 0, 0]
+        axis = (_floats(ax.get("xyz"), 3, 0.0, f"joint '{name}' axis") if ax is not None
+                else np.array([1.0, 0.0, 0.0]))
         if kind != "fixed" and np.linalg.norm(axis) < 1e-12:
             raise URDFError(f"joint '{name}' has a zero axis", file=str(path))
         mimic = None
@@ -267,26 +282,26 @@ def import_urdf(path, *, end_effector: str | None = None,
             f"{n} ({j.child} into {owner[j.child][0]})" for n, j in fixed_names.items()) + ".")
     for note in notes:
         w(f"# Note: {note}.")
-    w(f"name: {robot}")
-    w(f"description: \"{robot}, imported from {path.name}\"")
+    w(f"name: {_q(robot)}")
+    w(f"description: {json.dumps(f'{robot}, imported from {path.name}')}")
     w("angle_unit: rad")
     w("gravity: [0, 0, -9.81]")
-    w(f"base: {base}")
-    w(f"end_effector: {end_effector}        # the chain: {' -> '.join(chain)}")
+    w(f"base: {_q(base)}")
+    w(f"end_effector: {_q(end_effector)}        # the chain: {' -> '.join(chain)}")
     w("")
     w("links:     # mass (kg), centre of mass (m), inertia about it (kg m^2), in the link's frame")
     for name, b in bodies.items():
         m, c, I = b.about_com()
         merged = f"   # with {', '.join(b.merged)}" if b.merged else ""
         role = "" if name in primary or name == base else "   # secondary"
-        w(f"  {name}: {{mass: {_num(m)}, com: {_vec(c)},")
+        w(f"  {_q(name)}: {{mass: {_num(m)}, com: {_vec(c)},")
         w(f"    inertia: {{xx: {_num(I[0, 0])}, yy: {_num(I[1, 1])}, zz: {_num(I[2, 2])},"
           f" xy: {_num(I[0, 1])}, xz: {_num(I[0, 2])}, yz: {_num(I[1, 2])}}}}}{merged}{role}")
     w("")
     w(_JOINTS_HEAD)
     for j in moving:
         rpy = matrix_rpy(j.T[:3, :3])
-        w(f"  {j.name}: {{parent: {j.parent}, child: {j.child},   # {j.kind}")
+        w(f"  {_q(j.name)}: {{parent: {_q(j.parent)}, child: {_q(j.child)},   # {j.kind}")
         w(f"    origin: {{xyz: {_vec(j.T[:3, 3])}, rpy: {_vec(rpy)}}}, axis: {_vec(j.axis)}}}")
     # ---- gears from mimic joints and reductions
     gear_lines: list[str] = []
@@ -321,27 +336,29 @@ def import_urdf(path, *, end_effector: str | None = None,
                 placed = (zj, zk, point)
         if placed is not None:
             zj, zk, point = placed
-            gear_lines.append(f"  {j.name}_mimic: {{links: [{leader.child}, {j.child}], teeth: [{zj}, {zk}],"
-                              f" carrier: {j.parent},")
+            gear_lines.append(f"  {_q(j.name + '_mimic')}: {{links: [{_q(leader.child)}, {_q(j.child)}],"
+                              f" teeth: [{zj}, {zk}], carrier: {_q(j.parent)},")
             gear_lines.append(f"    contact: {_vec(point)}}}   # from <mimic multiplier=\"{mult:g}\">"
                               + (f"; offset {offset:g} dropped (a turn of an axisymmetric link)" if offset else ""))
         else:
-            gear_lines.append(f"  {j.name}_mimic: {{links: [{leader_name}_link, {j.child}], teeth: [TODO, TODO],"
-                              f" carrier: TODO,")
-            gear_lines.append(f"    contact: \"TODO: the gear pair that makes joint {j.name} follow {leader_name}"
-                              f" x {mult:g}; the URDF does not place it (give links, teeth, carrier, contact)\"}}")
+            lead = _q(leader.child) if leader is not None else '"TODO"'
+            gear_lines.append(f"  {_q(j.name + '_mimic')}: {{links: [{lead}, {_q(j.child)}],"
+                              " teeth: [TODO, TODO], carrier: TODO,")
+            todo = (f"TODO: the gear pair that makes joint {j.name} follow {leader_name} x {mult:g};"
+                    " the URDF does not place it (give links, teeth, carrier, contact)")
+            gear_lines.append(f"    contact: {json.dumps(todo)}}}")
     for jname, (tname, r, act) in reductions.items():
         j = next(x for x in moving if x.name == jname)
-        rotor = f"{act}_rotor"
+        rotor, shaft = _q(f"{act}_rotor"), _q(f"{act}_shaft")
         extra_links.append(f"  {rotor}: {{mass: 0, inertia: {{axial: 0, transverse: 0}}}}"
                            f"   # TODO: the motor rotor of {tname}")
-        extra_joints.append(f"  {act}_shaft: {{parent: {j.parent}, child: {rotor},"
-                            f" origin: \"TODO: where the motor of {tname} sits on {j.parent}\","
+        extra_joints.append(f"  {shaft}: {{parent: {_q(j.parent)}, child: {rotor},"
+                            f" origin: {json.dumps(f'TODO: where the motor of {tname} sits on {j.parent}')},"
                             " axis: [0, 0, 1]}")
-        gear_lines.append(f"  {tname}: {{links: [{rotor}, {j.child}], teeth: [TODO, TODO],"
-                          f" carrier: {j.parent},")
-        gear_lines.append(f"    contact: \"TODO: the mesh of the reduction {r:g} of {tname} (the URDF"
-                          " gives the ratio, not the gears)\"}")
+        gear_lines.append(f"  {_q(tname)}: {{links: [{rotor}, {_q(j.child)}], teeth: [TODO, TODO],"
+                          f" carrier: {_q(j.parent)},")
+        todo = f"TODO: the mesh of the reduction {r:g} of {tname} (the URDF gives the ratio, not the gears)"
+        gear_lines.append(f"    contact: {json.dumps(todo)}}}")
     if extra_links:     # motor rotors behind a reduction: after the links, the joints
         at = lines.index(_JOINTS_HEAD) - 1
         lines[at:at] = ["  # motor rotors behind a reduction: placeholders to fill in"] + extra_links
@@ -352,7 +369,7 @@ def import_urdf(path, *, end_effector: str | None = None,
         w("# Transmissions the import could not turn into gear pairs (fill in a gear train):")
         for p in placeholders:
             w(f"#   {p}")
-        gear_lines.append(f"  TODO_transmissions: \"TODO: gear pairs for {'; '.join(placeholders)}\"")
+        gear_lines.append(f"  TODO_transmissions: {json.dumps('TODO: gear pairs for ' + '; '.join(placeholders))}")
     if gear_lines:
         w("")
         w("gears:     # [actuator side, output side]; contact point in the carrier's frame")
@@ -364,8 +381,8 @@ def import_urdf(path, *, end_effector: str | None = None,
             continue
         if j.name in reductions:
             tname, r, act = reductions[j.name]
-            w(f"  {act}: {{joint: {act}_shaft}}   # through the reduction {r:g} of {tname}")
+            w(f"  {_q(act)}: {{joint: {_q(act + '_shaft')}}}   # through the reduction {r:g} of {tname}")
         else:
             note = f"   # {direct_notes[j.name]}" if j.name in direct_notes else ""
-            w(f"  {actuator_name.get(j.name, 'M_' + j.name)}: {{joint: {j.name}}}{note}")
+            w(f"  {_q(actuator_name.get(j.name, 'M_' + j.name))}: {{joint: {_q(j.name)}}}{note}")
     return "\n".join(lines) + "\n", notes

@@ -147,6 +147,10 @@ def test_mimic_that_cannot_be_placed_is_a_placeholder_the_loader_refuses(tmp_pat
      "<parent link='a'/><child link='b'/></joint></robot>", "joint 'f' is floating"),
     ("<robot name='x'><link name='a'/></robot>", "no revolute or continuous joint"),
     ("<robot name='x'><link name='a'", "not a readable URDF"),
+    ("<robot name='x'><link name='a'/><link name='b'/><link name='c'/>"
+     "<joint name='j1' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/></joint>"
+     "<joint name='j2' type='revolute'><parent link='a'/><child link='c'/><axis xyz='0 0 1'/></joint>"
+     "</robot>", "choose the end effector with --end-effector"),
 ])
 def test_unusable_urdf_errors(tmp_path, body, words):
     f = tmp_path / "x.urdf"
@@ -225,3 +229,24 @@ def test_import_then_export_gives_the_same_robot_to_pinocchio(tmp_path):
         t1 = np.array([t1[m1.joints[m1.getJointId(x)].idx_v] for x in names])
         t2 = np.array([t2[m2.joints[m2.getJointId(x)].idx_v] for x in names])
         np.testing.assert_allclose(t2, t1, rtol=0, atol=1e-10 * np.abs(t1).max())
+
+
+def test_unknown_end_effector(tmp_path):
+    f = tmp_path / "two.urdf"
+    f.write_text(_MIMIC, encoding="utf-8")
+    with pytest.raises(URDFError) as exc:
+        import_urdf(f, end_effector="hand")
+    assert "--end-effector 'hand' is not a link" in str(exc.value)
+
+
+def test_names_that_yaml_would_misread_are_quoted(tmp_path):
+    """Link and joint names are kept as the URDF spells them, quoted where plain YAML
+    would read something else (a boolean, a number, a name with a colon)."""
+    text = _MIMIC.replace('"a"', '"yes"').replace("j1", "1e3").replace('"b"', '"b: c"')
+    f = tmp_path / "odd.urdf"
+    f.write_text(text, encoding="utf-8")
+    out = tmp_path / "odd.yaml"
+    out.write_text(import_urdf(f, end_effector="yes")[0], encoding="utf-8")
+    mech = grmtool.load_mechanism(out)
+    assert set(mech.link_names) == {"base", "yes", "b: c"}
+    assert set(mech.joint_names) == {"1e3", "j2"}
