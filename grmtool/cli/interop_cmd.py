@@ -53,13 +53,17 @@ def import_urdf(
     direct_drive: Annotated[bool, typer.Option(
         "--direct-drive", help="Read every transmission as a motor on its joint (reductions"
                                " kept as comments) instead of a gear-pair placeholder.")] = False,
+    fix: Annotated[Optional[list[str]], typer.Option(
+        "--fix", metavar="JOINT", help="Hold this joint at zero and merge its child into its"
+                                       " parent (any type, e.g. gripper fingers); repeatable.")] = None,
 ):
     """Write a commented mechanism file from a URDF: links, revolute and continuous joints
     (fixed joints merged), one motor per joint, mimic joints and transmissions as gear
     pairs where the URDF places them (else a placeholder to fill in)."""
     from ..interop.files import write_text_atomic
     from ..interop.urdf_import import import_urdf as run
-    text, notes = run(urdf, end_effector=end_effector, direct_drive=direct_drive)
+    text, notes = run(urdf, end_effector=end_effector, direct_drive=direct_drive,
+                      fixed=tuple(fix or ()))
     write_text_atomic(out, text)
     _console().print(f"written to {out}" + (f" ({'; '.join(notes)})" if notes else ""),
                      markup=False)

@@ -110,7 +110,7 @@ def _vec(v) -> str:
     return "[" + ", ".join(_num(x) for x in v) + "]"
 
 
-def _read(path: Path):
+def _read(path: Path, fixed: tuple[str, ...] = ()):
     try:
         root = ET.parse(path).getroot()
     except ET.ParseError as exc:
@@ -136,12 +136,18 @@ def _read(path: Path):
             c, I = T[:3, 3], T[:3, :3] @ Ii @ T[:3, :3].T
         inertial[name] = (m, c, I)
     joints = []
+    names = {j.get("name") for j in root.findall("joint")}
+    for name in fixed:
+        if name not in names:
+            raise URDFError(f"--fix '{name}' is not a joint of the URDF", file=str(path))
     for j in root.findall("joint"):
         name, kind = j.get("name"), j.get("type")
+        if name in fixed:
+            kind = "fixed"              # held at zero: its child sits at the joint's origin
         if kind not in ("revolute", "continuous", "fixed"):
             raise URDFError(f"joint '{name}' is {kind}: grmtool models revolute joints only"
-                            " (revolute, continuous; fixed joints are merged); remove it, or"
-                            " make it fixed at a chosen position", file=str(path))
+                            " (revolute, continuous; fixed joints are merged): hold it at zero"
+                            f" with --fix {name}, or remove it", file=str(path))
         p, c = j.find("parent"), j.find("child")
         if p is None or c is None:
             raise URDFError(f"joint '{name}' needs <parent link> and <child link>", file=str(path))
@@ -170,13 +176,16 @@ def _read(path: Path):
 _JOINTS_HEAD = "joints:    # parent -> child; origin in the parent's frame, axis in the child's"
 
 
-def import_urdf(path, *, end_effector: str | None = None,
-                direct_drive: bool = False) -> tuple[str, list[str]]:
+def import_urdf(path, *, end_effector: str | None = None, direct_drive: bool = False,
+                fixed: tuple[str, ...] | list[str] = ()) -> tuple[str, list[str]]:
     """The mechanism file text for a URDF, and short notes for the user. With
     ``direct_drive`` every transmission is read as a motor on its joint (the reduction is
-    kept as a comment; motor torques are then joint torques)."""
+    kept as a comment; motor torques are then joint torques). Joints named in ``fixed``
+    (of any type, e.g. a gripper's prismatic fingers) are held at zero and merged."""
     path = Path(path)
-    robot, inertial, joints, transmissions = _read(path)
+    fixed = tuple(fixed)
+    robot, inertial, joints, transmissions = _read(path, fixed)
+    transmissions = [t for t in transmissions if not set(t[2]) <= set(fixed) or not t[2]]
     file = str(path)
     children = {j.child for j in joints}
     roots = [name for name in inertial if name not in children]
@@ -227,7 +236,7 @@ def import_urdf(path, *, end_effector: str | None = None,
         end_effector = owner[end_effector][0]
     joint_by_child = {j.child: j for j in moving}
     # the end effector's x must be perpendicular to its joint axis: turn its frame if not
-    notes = []
+    notes = [f"held at zero and merged (--fix): {', '.join(fixed)}"] if fixed else []
     ee_joint = joint_by_child.get(end_effector)
     if ee_joint is None:
         raise URDFError(f"the end effector '{end_effector}' is not moved by any joint", file=file)

@@ -72,5 +72,17 @@ def test_prismatic_joint_is_refused_naming_it(tmp_path):
 
 def test_import_urdf_help_lists_its_options():
     out = " ".join(ok("import", "urdf", "--help").stdout.split())
-    for opt in ("--out", "--end-effector", "--direct-drive"):
+    for opt in ("--out", "--end-effector", "--direct-drive", "--fix"):
         assert opt in out
+
+
+@needs_robots
+def test_import_fix_holds_joints(tmp_path):
+    out = tmp_path / "panda.yaml"
+    r = ok("import", "urdf", ROBOTS / "panda_description/urdf/panda.urdf", "--out", out,
+           "--fix", "panda_finger_joint1", "--fix", "panda_finger_joint2")
+    assert "--fix" in " ".join(r.stdout.split())
+    ok("graph", out)
+    line = error_line(run("import", "urdf", ROBOTS / "panda_description/urdf/panda.urdf",
+                          "--out", out, "--fix", "panda_finger"))
+    assert "--fix 'panda_finger' is not a joint" in line

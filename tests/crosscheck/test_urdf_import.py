@@ -250,3 +250,33 @@ def test_names_that_yaml_would_misread_are_quoted(tmp_path):
     mech = grmtool.load_mechanism(out)
     assert set(mech.link_names) == {"base", "yes", "b: c"}
     assert set(mech.joint_names) == {"1e3", "j2"}
+
+
+@needs_robots
+def test_panda_with_its_fingers_held_equals_pinocchio_reduced_model(tmp_path):
+    """Panda's prismatic fingers are refused; held at zero with --fix the arm imports, and
+    equals Pinocchio's model of the same URDF with the fingers locked at zero."""
+    urdf = ROBOTS / "panda_description/urdf/panda.urdf"
+    fingers = ("panda_finger_joint1", "panda_finger_joint2")
+    with pytest.raises(URDFError, match="panda_finger_joint1' is prismatic"):
+        import_urdf(urdf)
+    text, notes = import_urdf(urdf, fixed=fingers)
+    assert any("--fix" in n for n in notes)
+    f = tmp_path / "panda.yaml"
+    f.write_text(text, encoding="utf-8")
+    mech = grmtool.load_mechanism(f)
+    full = pin.buildModelFromUrdf(str(urdf))
+    model = pin.buildReducedModel(full, [full.getJointId(x) for x in fingers], pin.neutral(full))
+    data = model.createData()
+    names = list(mech.joint_names)
+    assert sorted(names) == sorted(model.names[1:])
+    rng = np.random.default_rng(31)
+    N, n = 20, mech.n_primary
+    theta, theta_d, theta_dd = rng.uniform(-3, 3, (N, n)), rng.normal(0, 2, (N, n)), rng.normal(0, 5, (N, n))
+    res = grmtool.inverse_dynamics(mech, theta, theta_d, theta_dd)
+    act_of = {mech.joint_names[j]: a for a, j in zip(mech.actuator_names, mech.actuator_joint)}
+    for s in range(N):
+        t = pin.rnea(model, data, *_pin_vectors(model, names, theta[s], theta_d[s], theta_dd[s]))
+        tau = np.array([t[model.joints[model.getJointId(x)].idx_v] for x in names])
+        got = np.array([res.motor_torque[act_of[x]][s] for x in names])
+        np.testing.assert_allclose(got, tau, rtol=0, atol=1e-10 * np.abs(tau).max())

@@ -553,7 +553,7 @@ CASES: list[Case] = [
     Case("import-prismatic-joint", CMD, lambda folder: _urdf(folder, "prismatic"), None, None,
          ("joint 'slide' is prismatic: grmtool models revolute joints only",),
          "`grmtool import urdf` of a URDF with a prismatic (or floating, planar) joint.",
-         "Remove the joint from the URDF, or make it fixed at a chosen position.",
+         "Hold the joint at zero with --fix JOINT (a gripper's fingers, say), or remove it.",
          args=lambda folder, made: ["import", "urdf", made, "--out", folder / "robot.yaml"]),
     Case("export-out-is-folder", OUT, lambda folder: _folder(folder / "robot.urdf"), None, None,
          ("is a folder; --out names the file to write",),
