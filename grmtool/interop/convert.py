@@ -53,9 +53,12 @@ def _origin(T: np.ndarray, to_file: float) -> dict:
             "rpy": [float(v) / to_file for v in matrix_rpy(T[:3, :3])]}
 
 
-def dh_to_origin_axis(raw: dict) -> dict:
-    """A copy of the raw mechanism mapping with every ``dh`` joint written as
-    ``origin``/``axis`` (and link-frame quantities moved to the new link frames)."""
+def dh_to_origin_axis(raw: dict, joints=None) -> dict:
+    """A copy of the raw mechanism mapping with every ``dh`` joint (or those named in
+    ``joints``) written as ``origin``/``axis``, and link-frame quantities moved to the new
+    link frames. A ``dh`` joint left as it is must not hang on a link whose frame moves
+    (ValueError)."""
+    selected = set(raw["joints"]) if joints is None else set(joints)
     out = copy.deepcopy(raw)
     to_rad = 1.0 if raw.get("angle_unit", "deg") == "rad" else np.pi / 180.0
     chain = _chain(raw)
@@ -65,7 +68,7 @@ def dh_to_origin_axis(raw: dict) -> dict:
     E: dict[str, np.ndarray] = {}
     for link in raw["links"]:
         E[link] = np.eye(4)
-        if link in primary:
+        if link in primary and joint_of[link] in selected:
             if "axis" not in raw["joints"][joint_of[link]]:
                 dh = raw["joints"][joint_of[link]].get("dh") or {}
                 E[link] = dh_transform(float(dh.get("a", 0.0)), float(dh.get("alpha", 0.0)) * to_rad,
@@ -78,6 +81,11 @@ def dh_to_origin_axis(raw: dict) -> dict:
             T = homogeneous(rpy_matrix(np.array(o.get("rpy", [0, 0, 0]), dtype=float) * to_rad),
                             o.get("xyz", [0.0, 0.0, 0.0]))
             new["origin"] = _origin(Ep @ T, to_rad)
+            continue
+        if name not in selected:
+            if not np.array_equal(Ep, np.eye(4)):
+                raise ValueError(f"joint '{name}' stays dh but its parent's frame moves:"
+                                 " convert it too")
             continue
         dh = joint.get("dh") or {}
         a, d = float(dh.get("a", 0.0)), float(dh.get("d", 0.0))

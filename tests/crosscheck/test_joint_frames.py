@@ -175,3 +175,38 @@ def test_graph_shows_contact_points_in_the_file_frames():
     g_dh = graph_data(compile_mechanism(parse_spec(raw)))["gear_pairs"]
     for name in raw["gears"]:
         assert abs(g_new[name]["contact_moved"] - g_dh[name]["contact_moved"]) < 1e-12
+
+
+def _closed(raw: dict, chosen: set[str]) -> set[str]:
+    """``chosen`` plus every joint hanging on a primary link whose joint is chosen (a dh
+    joint may not stay dh on a link whose frame the rewrite moves)."""
+    joint_of = {j["child"]: n for n, j in raw["joints"].items()}
+    out = set(chosen)
+    changed = True
+    while changed:
+        changed = False
+        for name, j in raw["joints"].items():
+            pj = joint_of.get(j["parent"])
+            if name not in out and pj in out:
+                out.add(name)
+                changed = True
+    return out
+
+
+@pytest.mark.parametrize("path", MECHS, ids=[p.stem for p in MECHS])
+def test_files_mixing_both_forms_give_the_same_results(path):
+    raw = yaml.safe_load(path.read_text())
+    m_dh = compile_mechanism(parse_spec(raw))
+    rng = np.random.default_rng(17)
+    theta, theta_d, theta_dd = random_motion(rng, 20, m_dh.n_primary)
+    r_dh = grmtool.inverse_dynamics(m_dh, theta, theta_d, theta_dd, engine="numpy")
+    names = list(raw["joints"])
+    subsets = {frozenset(_closed(raw, {n})) for n in names}      # each joint and what hangs on it
+    subsets = [c for c in subsets if len(c) < len(names)]
+    assert subsets, "no file mixing both forms was tried"
+    for chosen in subsets:
+        mixed = dh_to_origin_axis(raw, joints=chosen)
+        assert {n for n, j in mixed["joints"].items() if "axis" in j} == chosen
+        m = compile_mechanism(parse_spec(mixed))
+        err = _group_error(grmtool.inverse_dynamics(m, theta, theta_d, theta_dd, engine="numpy"), r_dh)
+        assert max(err.values()) <= 1e-12, (sorted(chosen), err)
