@@ -187,6 +187,12 @@ def import_urdf(path, *, end_effector: str | None = None, direct_drive: bool = F
     robot, inertial, joints, transmissions = _read(path, fixed)
     transmissions = [t for t in transmissions if not set(t[2]) <= set(fixed) or not t[2]]
     file = str(path)
+    parent_joint: dict[str, str] = {}
+    for j in joints:
+        if j.child in parent_joint:
+            raise URDFError(f"link '{j.child}' is the child of joints '{parent_joint[j.child]}'"
+                            f" and '{j.name}': a URDF is a tree", file=file)
+        parent_joint[j.child] = j.name
     children = {j.child for j in joints}
     roots = [name for name in inertial if name not in children]
     if len(roots) != 1:
@@ -218,12 +224,14 @@ def import_urdf(path, *, end_effector: str | None = None, direct_drive: bool = F
                 moving.append(_Joint(j.name, j.kind, body, j.child, T @ j.T,
                                      j.axis / np.linalg.norm(j.axis), j.mimic))
             stack.append(j.child)
+    lost = [x for x in inertial if x not in owner]
+    if lost:
+        raise URDFError(f"links not connected to the root '{base}': {', '.join(lost)}", file=file)
     if not moving:
         raise URDFError("the URDF has no revolute or continuous joint", file=file)
     fixed_names = {j.name: j for j in joints if j.kind == "fixed"}
     mov_children = {j.parent for j in moving}
     leaves = [j.child for j in moving if j.child not in mov_children]
-    mimics = {j.name: j for j in moving if j.mimic}
     if end_effector is None:
         cand = [x for x in leaves if not any(j.child == x and j.mimic for j in moving)]
         if len(cand) != 1:

@@ -151,6 +151,15 @@ def test_mimic_that_cannot_be_placed_is_a_placeholder_the_loader_refuses(tmp_pat
      "<joint name='j1' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/></joint>"
      "<joint name='j2' type='revolute'><parent link='a'/><child link='c'/><axis xyz='0 0 1'/></joint>"
      "</robot>", "choose the end effector with --end-effector"),
+    ("<robot name='x'><link name='a'/><link name='b'/><link name='c'/>"
+     "<joint name='j1' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/></joint>"
+     "<joint name='j2' type='revolute'><parent link='c'/><child link='b'/><axis xyz='0 0 1'/></joint>"
+     "</robot>", "is the child of joints 'j1' and 'j2'"),
+    ("<robot name='x'><link name='a'/><link name='b'/><link name='c'/><link name='d'/>"
+     "<joint name='j1' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/></joint>"
+     "<joint name='j2' type='revolute'><parent link='c'/><child link='d'/><axis xyz='0 0 1'/></joint>"
+     "<joint name='j3' type='revolute'><parent link='d'/><child link='c'/><axis xyz='0 0 1'/></joint>"
+     "</robot>", "not connected to the root 'a': c, d"),
 ])
 def test_unusable_urdf_errors(tmp_path, body, words):
     f = tmp_path / "x.urdf"
@@ -279,4 +288,47 @@ def test_panda_with_its_fingers_held_equals_pinocchio_reduced_model(tmp_path):
         t = pin.rnea(model, data, *_pin_vectors(model, names, theta[s], theta_d[s], theta_dd[s]))
         tau = np.array([t[model.joints[model.getJointId(x)].idx_v] for x in names])
         got = np.array([res.motor_torque[act_of[x]][s] for x in names])
+        np.testing.assert_allclose(got, tau, rtol=0, atol=1e-10 * np.abs(tau).max())
+
+
+_TWO = """<robot name="two">
+  <link name="base"/>
+  <link name="l1"><inertial><mass value="2"/><origin xyz="0.1 0.02 0.05" rpy="0.3 -0.2 0.5"/>
+    <inertia ixx="0.03" iyy="0.02" izz="0.025" ixy="0.001" ixz="-0.002" iyz="0.0015"/></inertial></link>
+  <link name="l2"><inertial><mass value="1.2"/><origin xyz="0.05 -0.03 0.2" rpy="-0.4 0.1 0.2"/>
+    <inertia ixx="0.012" iyy="0.01" izz="0.006" ixy="0.0005" ixz="0.0003" iyz="-0.0004"/></inertial></link>
+  <link name="tool"><inertial><mass value="0.3"/><origin xyz="0.02 0 0.05"/>
+    <inertia ixx="0.001" iyy="0.001" izz="0.0005" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="l1"/>
+    <origin xyz="0.1 0.2 0.3" rpy="0.1 0.2 0.3"/><axis xyz="0 0.6 0.8"/>
+    <limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="continuous"><parent link="l1"/><child link="l2"/>
+    <origin xyz="0.3 0 0.1" rpy="1.0 -0.5 0.25"/><axis xyz="1 0 0"/></joint>
+  <joint name="t" type="fixed"><parent link="l2"/><child link="tool"/>
+    <origin xyz="0 0 0.3" rpy="0 1.5707963267948966 0"/></joint>
+</robot>
+"""
+
+
+def test_end_effector_turning_about_its_x_is_reframed_and_still_equals_rnea(tmp_path):
+    """The end effector's joint turns about its x (not allowed as the load frame): the
+    import turns that frame, says so, and the torques stay Pinocchio's on the same URDF
+    (an oblique first axis off the base origin, inertial rpy, a merged fixed link)."""
+    urdf = tmp_path / "two.urdf"
+    urdf.write_text(_TWO, encoding="utf-8")
+    text, notes = import_urdf(urdf)
+    assert any("turned" in n for n in notes) and "# Note: the frame of 'l2'" in text
+    f = tmp_path / "two.yaml"
+    f.write_text(text, encoding="utf-8")
+    mech = grmtool.load_mechanism(f)
+    model = pin.buildModelFromUrdf(str(urdf))
+    data = model.createData()
+    names = list(mech.joint_names)
+    rng = np.random.default_rng(2)
+    theta, theta_d, theta_dd = rng.uniform(-3, 3, (15, 2)), rng.normal(0, 2, (15, 2)), rng.normal(0, 5, (15, 2))
+    res = grmtool.inverse_dynamics(mech, theta, theta_d, theta_dd)
+    for s in range(15):
+        t = pin.rnea(model, data, *_pin_vectors(model, names, theta[s], theta_d[s], theta_dd[s]))
+        tau = np.array([t[model.joints[model.getJointId(x)].idx_v] for x in names])
+        got = np.array([res.motor_torque["M_" + x][s] for x in names])
         np.testing.assert_allclose(got, tau, rtol=0, atol=1e-10 * np.abs(tau).max())
