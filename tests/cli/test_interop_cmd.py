@@ -8,7 +8,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from cli_helpers import MECH_IDS, MECHANISMS, PAPER, error_line, ok, run
+from cli_helpers import PAPER, error_line, ok, run
 
 
 def _robots_dir():
