@@ -13,7 +13,7 @@ import pytest
 import grmtool
 
 from .pin_tree import (build_tree, column_mismatch, mechanism_files, pressure_angle,
-                       random_motion, rot_z, with_random_load, write_yaml)
+                       random_motion, with_random_load, write_yaml)
 
 MECHS = mechanism_files()
 MECH_IDS = [p.stem for p in MECHS]
