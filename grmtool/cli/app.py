@@ -338,3 +338,4 @@ def main() -> None:
     app()
 from .sweep_cmd import register as _register_sweep; _register_sweep(app)  # noqa: E402
 from .simulate_cmd import register as _register_simulate; _register_simulate(app)  # noqa: E402
+from .interop_cmd import register as _register_interop; _register_interop(app)  # noqa: E402

@@ -10,7 +10,8 @@ from typer.core import TyperOption  # typer 0.29 vendors click: not click.Option
 from cli_helpers import ROOT, ok, run
 from grmtool.cli.app import app
 
-COMMANDS = ["graph", "schema", "analyze", "trajectory", "sweep", "report", "simulate"]
+COMMANDS = ["graph", "schema", "analyze", "trajectory", "sweep", "report", "simulate", "export",
+            "import"]
 # the options each command documents (besides --help)
 OPTIONS = {
     "graph": ["--json", "--png"],
@@ -25,6 +26,8 @@ OPTIONS = {
               "--engine"],
     "simulate": ["--out", "--torques", "--track", "--kp", "--kd", "--no-limits", "--start",
                  "--start-rates", "--angle-unit", "--method", "--rtol", "--atol", "--force"],
+    "export": ["--format", "--out"],
+    "import": [],
 }
 DOCS = ROOT / "docs" / "cli.md"
 
