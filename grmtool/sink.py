@@ -222,6 +222,8 @@ class AnalysisSink:
             out["plots"] = analysis_plots(thinned, self.folder)
             if self._thin.stride > 1:
                 out["plot_stride"] = self._thin.stride
+            from .view.reports import write_analysis_html
+            out["pages"] = [write_analysis_html(thinned, out, self.folder)]
         for w in self._writers.values():
             w.close()
         self._writers = {}

@@ -282,6 +282,24 @@ def trajectory_cmd(
                      markup=False)
 
 
+@app.command()
+@_user_errors
+def view(
+    mechanism: Annotated[Path, typer.Argument(help="Mechanism file (YAML).")],
+    trajectory: Annotated[Optional[Path], typer.Argument(help="Trajectory file (CSV or Parquet): a time slider moves the mechanism.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="HTML page to write (self-contained, works offline).")] = None,
+    png: Annotated[Optional[Path], typer.Option("--png", help="Draw the home pose to this PNG file.")] = None,
+    angle_unit: Annotated[AngleUnit, typer.Option(help="Unit of the angle columns of the trajectory.")] = AngleUnit.rad,
+    space: Annotated[Space, typer.Option(help="Columns are primary joints, or actuators (Θ = A⁻ᵀ Q).")] = Space.joints,
+    frames: Annotated[int, typer.Option("--frames", min=2, max=1000, help="Poses shown on the slider (display only).")] = 120,
+):
+    """Show the mechanism in 3-D from its own kinematics: links, joint axes, gears at their
+    pitch radii, pitch points, motors; with a trajectory, a time slider and play button."""
+    from .view_cmd import run_view
+    for line in run_view(mechanism, trajectory, out, png, angle_unit.value, space.value, frames):
+        _console().print(line, markup=False)
+
+
 def _with_progress(fn, total: int, label: str):
     """Run ``fn(callback)`` with a progress bar on long runs (``callback(done)``)."""
     if total < 200_000 or not sys.stderr.isatty():

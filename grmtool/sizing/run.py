@@ -58,9 +58,10 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
         inputs["results"] = str(results)
         rep = build_report(spec, res, lines=lines, file=str(mechanism), inputs=inputs)
         if in_place:
-            write_report(rep, target, plots=plots, force=True, keep_from=Path(results))
+            write_report(rep, target, plots=plots, force=True, keep_from=Path(results),
+                         results=res)
         else:
-            write_report(rep, target, plots=plots, force=force)
+            write_report(rep, target, plots=plots, force=force, results=res)
     return ReportRun(rep, target)
 
 

@@ -10,7 +10,7 @@ from pathlib import Path
 from ..output import REPORT_MARKER, staged_folder
 from .report import Report, bearing_details, gear_details, motor_details, tables
 
-REPORT_FILES = ("report.md", REPORT_MARKER)
+REPORT_FILES = ("report.md", REPORT_MARKER, "report.html")
 PLOT_PREFIX = "report_"
 
 METHODS = """\
@@ -98,11 +98,13 @@ def markdown(report: Report, plots: list[str]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _write(report: Report, folder: Path, plots: bool) -> list[str]:
+def _write(report: Report, folder: Path, plots: bool, results=None) -> list[str]:
     written = []
     if plots:
         from .plots import report_plots
         written = report_plots(report, folder)
+        from ..view.reports import write_report_html
+        write_report_html(report, folder, results)
     data = dict(report.data)
     data["plots"] = written
     (folder / REPORT_MARKER).write_text(json.dumps(data, indent=2, allow_nan=False))
@@ -112,12 +114,13 @@ def _write(report: Report, folder: Path, plots: bool) -> list[str]:
 
 def write_report(report: Report, target: Path, *, plots: bool = True, force: bool = False,
                  analysis=None, analysis_extra: dict | None = None,
-                 keep_from: Path | None = None) -> Path:
+                 keep_from: Path | None = None, results=None) -> Path:
     """Write the report into ``target`` (staged; replaced whole or not at all).
 
     analysis: Results to write beside the report (the analysis folder files);
     keep_from: an analysis folder whose files are carried over (``target`` may be that
-    folder itself: its analysis files are kept, an older report is replaced)."""
+    folder itself: its analysis files are kept, an older report is replaced);
+    results: the Results of the duty cycle for report.html (default ``analysis``)."""
     target = Path(target)
     with staged_folder(target, force=force) as tmp:
         if keep_from is not None:
@@ -132,5 +135,5 @@ def write_report(report: Report, target: Path, *, plots: bool = True, force: boo
         if analysis is not None:
             from ..output import write_analysis_files
             write_analysis_files(analysis, tmp, plots=plots, extra_summary=analysis_extra)
-        _write(report, tmp, plots)
+        _write(report, tmp, plots, results if results is not None else analysis)
     return target
