@@ -297,7 +297,7 @@ def view(
     pitch radii, pitch points, motors; with a trajectory, a time slider and play button."""
     from .view_cmd import run_view
     for line in run_view(mechanism, trajectory, out, png, angle_unit.value, space.value, frames):
-        _console().print(line, markup=False)
+        _console().print(line, markup=False, soft_wrap=True)
 
 
 def _with_progress(fn, total: int, label: str):
