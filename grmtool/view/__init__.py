@@ -80,7 +80,7 @@ def view_body(mech: Mechanism, scene: Scene, div_id: str = "view3d") -> str:
             " (+z); each gear is its pitch disc (spur, ring) or pitch-cone face (bevel) at its"
             " pitch radius, with a spoke that turns with it; red diamonds are the pitch points,"
             " magenta squares the motors. Hover for names and values; drag to turn, scroll to"
-            " zoom; the legend hides parts; <i>link frames on/off</i> shows every link's"
+            " zoom; the legend hides parts; <i>show link frames</i> draws every link's"
             " frame (x red, y green, z blue).</p>")
     return figure_div(view_figure(mech, scene), div_id) + note
 

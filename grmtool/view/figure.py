@@ -214,6 +214,21 @@ class _Builder:
             self.frame_traces.append(k)
 
 
+def _extent(scene: Scene) -> tuple[np.ndarray, np.ndarray]:
+    """Lower and upper corner of every drawn point over all poses, with a margin; at
+    least a tenth of the largest span in each direction (a planar mechanism is not flat)."""
+    pts = [p.reshape(-1, 3) for p in scene.link_paths] + [r.reshape(-1, 3) for r in scene.gear_rim]
+    pts.append(scene.origin.reshape(-1, 3))
+    pts.append((scene.axis_point + 0.09 * scene.size * scene.axis_dir).reshape(-1, 3))
+    pts.append((scene.axis_point - 0.09 * scene.size * scene.axis_dir).reshape(-1, 3))
+    allp = np.concatenate(pts)
+    allp = allp[np.isfinite(allp[:, 0])]
+    lo, hi = allp.min(axis=0), allp.max(axis=0)
+    mid, half = (lo + hi) / 2, (hi - lo) / 2
+    half = np.maximum(half, 0.1 * half.max()) * 1.08 + 1e-9
+    return mid - half, mid + half
+
+
 def view_figure(mech: Mechanism, scene: Scene, title: str | None = None,
                 height: int = 640) -> dict:
     """The 3-D view as a plotly figure dict: the first pose, and with several poses one
@@ -229,23 +244,32 @@ def view_figure(mech: Mechanism, scene: Scene, title: str | None = None,
     P = scene.theta.shape[0]
     axis = {"showbackground": True, "backgroundcolor": "#f4f6fa", "gridcolor": "#d0d4dc",
             "zerolinecolor": "#9aa0aa"}
+    lo, hi = _extent(scene)
+    span = hi - lo
+    ranges = [[float(lo[c]), float(hi[c])] for c in range(3)]
+    ratio = span / span.max()
     layout = {
-        "title": {"text": title or f"{mech.name}: 3-D view", "x": 0.01},
-        "height": height, "margin": {"l": 0, "r": 0, "t": 40, "b": 0},
+        "height": height, "margin": {"l": 0, "r": 0, "t": 30, "b": 0},
         "paper_bgcolor": "white",
-        "scene": {"aspectmode": "data",
-                  "xaxis": {**axis, "title": {"text": "x0 [m]"}},
-                  "yaxis": {**axis, "title": {"text": "y0 [m]"}},
-                  "zaxis": {**axis, "title": {"text": "z0 [m]"}},
+        # fixed ranges over every pose (the picture does not rescale as it moves), equal
+        # scale on the three axes
+        "scene": {"aspectmode": "manual",
+                  "aspectratio": {"x": float(ratio[0]), "y": float(ratio[1]), "z": float(ratio[2])},
+                  "xaxis": {**axis, "title": {"text": "x0 [m]"}, "range": ranges[0]},
+                  "yaxis": {**axis, "title": {"text": "y0 [m]"}, "range": ranges[1]},
+                  "zaxis": {**axis, "title": {"text": "z0 [m]"}, "range": ranges[2]},
                   "camera": {"eye": {"x": 1.5, "y": -1.5, "z": 0.9}}},
         "legend": {"groupclick": "togglegroup", "font": {"size": 11}, "itemsizing": "constant"},
         "hoverlabel": {"align": "left"},
     }
     menus = [{"type": "buttons", "direction": "right", "x": 0.0, "y": 1.0, "xanchor": "left",
               "yanchor": "bottom", "pad": {"t": 0, "r": 6}, "showactive": False,
-              "buttons": [{"label": "link frames on/off", "method": "restyle",
-                           "args": [{"visible": True}, b.frame_traces],
-                           "args2": [{"visible": False}, b.frame_traces]}]}]
+              "buttons": [{"label": "show link frames", "method": "restyle",
+                           "args": [{"visible": True}, b.frame_traces]},
+                          {"label": "hide link frames", "method": "restyle",
+                           "args": [{"visible": False}, b.frame_traces]}]}]
+    if title:
+        layout["title"] = {"text": title, "x": 0.5}
     fig: dict = {"data": b.traces, "layout": layout}
     if P > 1:
         t = scene.t if scene.t is not None else np.arange(P, dtype=float)
