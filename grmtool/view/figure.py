@@ -258,7 +258,7 @@ def view_figure(mech: Mechanism, scene: Scene, title: str | None = None,
                   "xaxis": {**axis, "title": {"text": "x0 [m]"}, "range": ranges[0]},
                   "yaxis": {**axis, "title": {"text": "y0 [m]"}, "range": ranges[1]},
                   "zaxis": {**axis, "title": {"text": "z0 [m]"}, "range": ranges[2]},
-                  "camera": {"eye": {"x": 1.5, "y": -1.5, "z": 0.9}}},
+                  "camera": {"eye": {"x": 1.2, "y": -1.2, "z": 0.7}}},
         "legend": {"groupclick": "togglegroup", "font": {"size": 11}, "itemsizing": "constant"},
         "hoverlabel": {"align": "left"},
     }

@@ -84,8 +84,10 @@ def stacked(t: np.ndarray, panels: list[tuple[str, str, dict]], title: str,
                                  "title": {"text": "t [s]"} if p == n - 1 else None}
         layout[f"xaxis{key}"] = {k: v for k, v in layout[f"xaxis{key}"].items() if v is not None}
     layout.update({"title": {"text": title, "x": 0.01, "font": {"size": 14}},
-                   "height": 80 + height_per * n, "margin": {"l": 70, "r": 20, "t": 40, "b": 40},
-                   "hovermode": "x unified", "legend": {"orientation": "h", "y": -0.12 if n < 3 else -0.06},
+                   "height": 110 + height_per * n, "margin": {"l": 70, "r": 20, "t": 40, "b": 80},
+                   "hovermode": "x unified",
+                   "legend": {"orientation": "h", "yref": "container", "y": 0.0,
+                              "yanchor": "bottom", "x": 0.0},
                    "plot_bgcolor": "white"})
     for k, v in layout.items():
         if k.startswith(("xaxis", "yaxis")):

@@ -6,10 +6,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from test_view_cli import PAPER, REACH, SIZED, every_nth, ok
+import grmtool
+from test_view_cli import PAPER, REACH, ROOT, SIZED, every_nth, ok
 from view_browser import OpenPage, browser, foreign_requests, need_browser, non_background_share
 
 pytestmark = pytest.mark.browser
+SPUR = ROOT / "mechanisms" / "spur-1dof.yaml"
+SPUR_TRAJ = ROOT / "mechanisms" / "spur-1dof-swing.csv"
 
 
 @pytest.fixture(scope="module")
@@ -69,12 +72,13 @@ def _assert_every_plot_rendered(pg: OpenPage) -> None:
 
 
 def test_analysis_page_renders_every_plot(chromium, tmp_path):
-    traj = every_nth(REACH, tmp_path, 20)
-    ok("analyze", PAPER, traj, "--out", tmp_path / "a")
+    traj = every_nth(SPUR_TRAJ, tmp_path, 20)
+    ok("analyze", SPUR, traj, "--out", tmp_path / "a")
     pg = OpenPage(chromium, tmp_path / "a" / "analysis.html")
     assert pg.errors == []
     assert foreign_requests(pg.requests) == []
-    assert pg.plots == 3 + 4 + 7 + 1                     # motors, gear pairs, bearings, 3-D
+    mech = grmtool.load_mechanism(SPUR)
+    assert pg.plots == mech.n_actuators + mech.gears.count + mech.n_joints + 1   # and the 3-D view
     _assert_every_plot_rendered(pg)
     first = pg.page.locator("#plot1")
     first.screenshot(path=str(tmp_path / "motor.png"))
