@@ -36,13 +36,20 @@ def graph_layout(data: dict) -> dict[str, tuple[float, float]]:
     return pos
 
 
+MOTOR_COLOUR = "#c2185b"
+ROLE_FILL = {"base": "lightgray", "primary": "lightskyblue", "secondary": "wheat"}
+
+
 def plot_canonical_graph(data: dict, ax=None):
     """The canonical graph: thin edges (joints, labelled by axis), heavy edges (gear
-    pairs, coloured by transmission line), levels of the lines in the legend."""
+    pairs, coloured by transmission line, labelled with their ratio), the links that carry
+    a motor ringed and named, a legend of the colours."""
     import networkx as nx
+    from matplotlib.lines import Line2D
     plt = _pyplot()
     if ax is None:
-        _, ax = plt.subplots(figsize=(8, 5))
+        n = len(data["links"])
+        _, ax = plt.subplots(figsize=(max(8.0, 1.3 * len(data["chain"]) + 4), 5.5 + 0.15 * n))
     g = nx.MultiGraph()
     g.add_nodes_from(data["links"])
     pos = graph_layout(data)
@@ -52,7 +59,8 @@ def plot_canonical_graph(data: dict, ax=None):
     nx.draw_networkx_edges(g, pos, edgelist=[(a, b) for a, b, _ in thin], ax=ax, width=1.0,
                            edge_color="black")
     nx.draw_networkx_edge_labels(g, pos, edge_labels={(a, b): lab for a, b, lab in thin}, ax=ax,
-                                 font_size=8, rotate=False)
+                                 font_size=8, rotate=False,
+                                 bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none"})
     colour_of_pair = {}
     for k, line in enumerate(data["transmission_lines"]):
         for p in line["gear_pairs"]:
@@ -60,20 +68,43 @@ def plot_canonical_graph(data: dict, ax=None):
     for name, pair in data["gear_pairs"].items():
         a, b = pair["links"]
         (x0, y0), (x1, y1) = pos[a], pos[b]
-        ax.plot([x0, x1], [y0, y1], color=colour_of_pair.get(name, "gray"), lw=4, alpha=0.6,
-                zorder=0)
-        ax.text((x0 + x1) / 2, (y0 + y1) / 2, f"{name}\ne={pair['ratio']:.3g}", fontsize=7,
-                ha="center", va="center", color=colour_of_pair.get(name, "gray"))
+        colour = colour_of_pair.get(name, "gray")
+        ax.plot([x0, x1], [y0, y1], color=colour, lw=5, alpha=0.55, zorder=0,
+                solid_capstyle="round")
+        # the label sits at 40 % of the edge (not the middle, where crossing edges meet)
+        # on a white box, so that ratios stay legible over edges and nodes
+        ax.text(x0 + 0.4 * (x1 - x0), y0 + 0.4 * (y1 - y0),
+                f"{name}  e={pair['ratio']:+.3g}\n{pair['teeth'][0]}:{pair['teeth'][1]} {pair['kind']}",
+                fontsize=7.5, ha="center", va="center", color="black", zorder=4,
+                bbox={"boxstyle": "round,pad=0.25", "fc": "white", "ec": colour, "lw": 1.2})
     roles = data["links"]
-    colours = ["lightgray" if roles[n]["role"] == "base" else
-               "lightskyblue" if roles[n]["role"] == "primary" else "wheat" for n in g.nodes]
-    nx.draw_networkx_nodes(g, pos, ax=ax, node_color=colours, node_size=1100, edgecolors="black")
+    nodes = list(g.nodes)
+    nx.draw_networkx_nodes(g, pos, ax=ax, node_color=[ROLE_FILL[roles[n]["role"]] for n in nodes],
+                           node_size=1200, edgecolors="black")
+    motor_of = {j["child"]: j["actuator"] for j in data["joints"].values() if j.get("actuator")}
+    motored = [n for n in nodes if n in motor_of]
+    if motored:
+        nx.draw_networkx_nodes(g, pos, nodelist=motored, ax=ax, node_color="none",
+                               node_size=1900, edgecolors=MOTOR_COLOUR, linewidths=2.5)
+        for n in motored:
+            x, y = pos[n]
+            ax.text(x - 0.36, y, motor_of[n], color=MOTOR_COLOUR, fontsize=9, weight="bold",
+                    ha="right", va="center", zorder=5,
+                    bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none"})
     nx.draw_networkx_labels(g, pos, ax=ax, font_size=8)
+    handles = [Line2D([], [], marker="o", ls="", ms=11, mfc=ROLE_FILL[r], mec="black",
+                      label=f"{r} link") for r in ("base", "primary", "secondary")]
+    if motored:
+        handles.append(Line2D([], [], marker="o", ls="", ms=13, mfc="none", mec=MOTOR_COLOUR,
+                              mew=2.5, label="link driven by a motor (its rotor)"))
+    handles.append(Line2D([], [], color="black", lw=1, label="joint (thin edge), axis label"))
     for k, line in enumerate(data["transmission_lines"]):
-        ax.plot([], [], color=LINE_COLOURS[k % len(LINE_COLOURS)], lw=4, alpha=0.6,
-                label=f"{line['actuator']}: level {line['level']}")
-    ax.legend(loc="lower right", fontsize=8, title="transmission lines", framealpha=0.8)
+        handles.append(Line2D([], [], color=LINE_COLOURS[k % len(LINE_COLOURS)], lw=5, alpha=0.55,
+                              label=f"gear pair of {line['actuator']}'s line (level {line['level']})"))
+    ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.0, 1.0), fontsize=8,
+              title="legend", framealpha=0.9)
     ax.set_title(f"{data['name']}: canonical graph\nsolve order {data['solve_order']}", fontsize=9)
+    ax.margins(0.12)
     ax.axis("off")
     return ax
 
@@ -101,24 +132,60 @@ def save(ax, path: Path) -> None:
     _pyplot().close(fig)
 
 
+def plot_panels(t: np.ndarray, rows: list[tuple[str, list[tuple[str, np.ndarray]]]],
+                title: str, ncols: int | None = None):
+    """A grid of panels over one time axis, each with its own y axis (so that a small
+    series is never flattened by a large one): ``rows`` = [(row name, [(y label, values)])]."""
+    plt = _pyplot()
+    nrows = max(len(rows), 1)
+    ncols = ncols or max((len(r[1]) for r in rows), default=1)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols + 1.5, 0.6 + 1.55 * nrows),
+                             sharex=True, squeeze=False)
+    for r, (name, cells) in enumerate(rows):
+        for c in range(ncols):
+            ax = axes[r][c]
+            if c >= len(cells):
+                ax.axis("off")
+                continue
+            label, y = cells[c]
+            ax.plot(t, y, lw=1, color=LINE_COLOURS[r % len(LINE_COLOURS)])
+            ax.axhline(0.0, color="black", lw=0.4)
+            ax.set_ylabel(label, fontsize=8)
+            ax.tick_params(labelsize=7)
+            ax.grid(True, alpha=0.3)
+            ax.set_title(f"{name}", fontsize=8, loc="left", pad=2)
+            if r == nrows - 1:
+                ax.set_xlabel("t [s]", fontsize=8)
+    fig.suptitle(title, fontsize=10)
+    return axes[0][0]
+
+
 def analysis_plots(results, folder: Path) -> list[str]:
-    """Motor torques, gear tangential forces and bearing loads against time; returns the
-    file names written."""
+    """Motor torques, speeds and powers, gear tangential, radial and axial forces, bearing
+    loads against time, one panel per part (own axes); returns the file names written."""
     t = results.t
     written = []
-    ax = plot_histories(t, dict(results.motor_torque.items()), "torque [N m]", "motor torques")
-    save(ax, folder / "motor_torques.png")
-    written.append("motor_torques.png")
-    if len(results.tangential):
-        ax = plot_histories(t, dict(results.tangential.items()), "force [N]",
-                            "gear tangential forces (force of k on j, mesh frame y)")
-        save(ax, folder / "gear_forces.png")
-        written.append("gear_forces.png")
-    plt = _pyplot()
-    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+
+    def out(ax, name):
+        save(ax, folder / name)
+        written.append(name)
+    m = results.motor_torque.names
+    out(plot_panels(t, [(f"motor {a}", [("torque [N m]", results.motor_torque[a])]) for a in m],
+                    "motor torques (one panel each, own scale)"), "motor_torques.png")
+    out(plot_panels(t, [(f"motor {a}", [("speed [rad/s]", results.motor_speed[a]),
+                                        ("power [W]", results.motor_power[a])]) for a in m],
+                    "motor speeds and powers"), "motor_speed_power.png")
+    pairs = results.tangential.names
+    if len(pairs):
+        out(plot_panels(t, [(f"gear pair {g}", [("tangential [N]", results.tangential[g])])
+                            for g in pairs],
+                        "gear tangential forces (force of k on j, mesh frame y)"), "gear_forces.png")
+        out(plot_panels(t, [(f"gear pair {g}", [("radial [N]", results.radial[g]),
+                                                ("axial [N]", results.axial[g])]) for g in pairs],
+                        "gear radial (mesh x) and axial (mesh z) forces"), "gear_radial_axial.png")
     b = results.bearing
-    plot_histories(t, {k: v["radial"] for k, v in b.items()}, "radial [N]", "bearing loads", ax=axes[0])
-    plot_histories(t, {k: v["tilt"] for k, v in b.items()}, "tilt [N m]", "", ax=axes[1])
-    save(axes[0], folder / "bearing_loads.png")
-    written.append("bearing_loads.png")
+    out(plot_panels(t, [(f"bearing {j}", [("radial [N]", v["radial"]), ("axial [N]", v["axial"]),
+                                          ("tilt [N m]", v["tilt"])]) for j, v in b.items()],
+                    "bearing loads (joint frame; moment about the bearing centre)"),
+        "bearing_loads.png")
     return written

@@ -91,7 +91,8 @@ def finish_sweep(plan: SweepPlan, outcome: SweepOutcome, view: View,
     table = folder.write_table(table_rows, cols)
     png = None
     if plot and view.x is not None and rows:
-        from .plot import save_pareto
+        from .plot import axis_label, save_pareto
         title = plan.spec.name or Path(plan.file).stem
-        png = save_pareto(rows, r, view.x.text, view.y.text, folder.path / PLOT_FILE, title)
+        png = save_pareto(rows, r, axis_label(view.x.text), axis_label(view.y.text),
+                          folder.path / PLOT_FILE, title)
     return Finished(table_rows, r, table, png, Counter(row["status"] for row in rows))

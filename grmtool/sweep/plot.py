@@ -2,10 +2,66 @@
 variants marked, the Pareto front of the feasible ones highlighted."""
 from __future__ import annotations
 
+import ast
 from pathlib import Path
 
 from ..plots import _pyplot
 from .select import Ranking
+
+
+def column_unit(column: str) -> str | None:
+    """The unit of a metric column ``<metric>.<item>`` (None when unknown: a parameter,
+    or a metric without a unit)."""
+    from .metrics import METRICS
+    metric = METRICS.get(column.split(".", 1)[0]) if "." in column else None
+    return (metric.unit or None) if metric is not None else None
+
+
+def expression_unit(text: str, unit_of=column_unit) -> str | None:
+    """The unit of an axis expression when it follows from its columns: a column; a sum,
+    difference, max/min/abs of terms of one unit; a term times or over a number. None
+    when it does not (e.g. a product of two columns)."""
+    from .expr import Expr, _column_name
+    try:
+        tree = Expr(text)._tree
+    except Exception:
+        return None
+    NUMBER = ""
+
+    def unit(node):
+        name = _column_name(node)
+        if name is not None:
+            return unit_of(name)
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+            if node.func.id == "col" and node.args and isinstance(node.args[0], ast.Constant):
+                return unit_of(str(node.args[0].value))
+            if node.func.id in ("max", "min", "abs"):
+                units = {unit(a) for a in node.args}
+                return units.pop() if len(units) == 1 else None
+            return None
+        if isinstance(node, ast.Constant):
+            return NUMBER
+        if isinstance(node, ast.UnaryOp):
+            return unit(node.operand)
+        if isinstance(node, ast.BinOp):
+            a, b = unit(node.left), unit(node.right)
+            if isinstance(node.op, (ast.Add, ast.Sub)):
+                return a if a == b else None
+            if isinstance(node.op, (ast.Mult, ast.Div)):
+                if b == NUMBER:
+                    return a
+                if a == NUMBER and isinstance(node.op, ast.Mult):
+                    return b
+            return None
+        return None
+    u = unit(tree)
+    return u or None
+
+
+def axis_label(text: str) -> str:
+    """An axis expression with its unit, e.g. ``rms_torque.M1 + rms_torque.M2 [N m]``."""
+    u = expression_unit(text)
+    return f"{text} [{u}]" if u else text
 
 
 def plot_pareto(rows: list[dict], ranking: Ranking, x_label: str, y_label: str,
