@@ -550,6 +550,23 @@ CASES: list[Case] = [
          "`grmtool trajectory --end` with the wrong number of angles.",
          "Give one angle per primary joint.",
          args=_cmd("trajectory", PAPER, "--out", "{out}", "--end", "10,20")),
+    Case("view-nothing-to-draw", CMD, lambda folder: None, "--out", None,
+         ("nothing to draw to: give --out VIEW.html and/or --png VIEW.png",),
+         "`grmtool view` without --out or --png.", "Give the page (--out) and/or the picture (--png).",
+         args=_cmd("view", PAPER)),
+    Case("view-out-not-html", CMD, lambda folder: None, "--out", None,
+         ("does not end in .html; the view is an HTML page",),
+         "`grmtool view --out` with a name that is not an .html file.", "Name the page *.html.",
+         args=_cmd("view", PAPER, "--out", "view.txt")),
+    Case("view-png-not-png", CMD, lambda folder: None, "--png", None,
+         ("does not end in .png",),
+         "`grmtool view --png` with a name that is not a .png file.", "Name the picture *.png.",
+         args=_cmd("view", PAPER, "--png", "view.jpg")),
+    Case("view-into-missing-folder", OUT, lambda folder: folder / "pictures" / "view.html",
+         None, None, ("its folder does not exist; create it or choose another path",),
+         "`grmtool view --out` (or --png) into a folder that does not exist.",
+         "Create the folder, or choose another file.",
+         args=lambda folder, made: ["view", PAPER, "--out", made]),
 ]
 
 IDS = [c.id for c in CASES]
