@@ -10,7 +10,7 @@ from typer.core import TyperOption  # typer 0.29 vendors click: not click.Option
 from cli_helpers import ROOT, ok, run
 from grmtool.cli.app import app
 
-COMMANDS = ["graph", "schema", "analyze", "trajectory", "sweep", "report"]
+COMMANDS = ["graph", "schema", "analyze", "trajectory", "sweep", "report", "view"]
 # the options each command documents (besides --help)
 OPTIONS = {
     "graph": ["--json", "--png"],
@@ -23,6 +23,7 @@ OPTIONS = {
     "sweep": ["--out", "--scheduler", "--workers", "--batch-size", "--format", "--resume",
               "--force", "--x", "--y", "--objective", "--maximize", "--top", "--no-plot",
               "--engine"],
+    "view": ["--out", "--png", "--angle-unit", "--space", "--frames"],
 }
 DOCS = ROOT / "docs" / "cli.md"
 
