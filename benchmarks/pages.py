@@ -29,6 +29,12 @@ def main():
     chromium = shutil.which("chromium") or shutil.which("chromium-browser")
     tmp = Path(tempfile.mkdtemp())
     pages = {}
+    import plotly.graph_objects as go
+    go.Figure(go.Scatter(x=[0, 1], y=[0, 1])).write_html(tmp / "bare.html", include_plotlyjs=True,
+                                                         div_id="bare")
+    text = (tmp / "bare.html").read_text().replace('<div id="bare"', '<div class="plot" data-ready="1" id="bare"')
+    (tmp / "bare.html").write_text(text)
+    pages["plotly.js alone, one 2-D plot"] = tmp / "bare.html"
     grmtool("view", M / "paper-3dof.yaml", "--out", tmp / "home.html")
     pages["view, home pose"] = tmp / "home.html"
     grmtool("view", M / "paper-3dof.yaml", M / "paper-3dof-reach.csv", "--out", tmp / "reach.html")

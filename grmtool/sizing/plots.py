@@ -40,24 +40,31 @@ def plot_gear(t, tangential, part: dict, name: str, ax=None):
 
 
 def plot_bearing(t, p_hist: dict, part: dict, name: str, ax=None):
-    """Equivalent dynamic load P of each bearing against time, with its mean load."""
+    """Equivalent dynamic load P of each bearing against time, with its mean load; a pair
+    of bearings (which may carry very different loads) gets one panel each."""
     plt = _pyplot()
+    keys = list(p_hist)
     if ax is None:
-        _, ax = plt.subplots(figsize=(8, 3.8))
+        _, axes = plt.subplots(max(len(keys), 1), 1, figsize=(8, 1.2 + 2.6 * max(len(keys), 1)),
+                               sharex=True, squeeze=False)
+        axes = [a[0] for a in axes]
+    else:
+        axes = [ax] * max(len(keys), 1)
     colours = ["tab:blue", "tab:green", "tab:orange"]
-    for i, (key, p) in enumerate(p_hist.items()):
+    for i, key in enumerate(keys):
+        a, p = axes[i], p_hist[key]
         c = colours[i % len(colours)]
         b = part["bearings"][key]
-        ax.plot(t, p, lw=1, color=c, label=f"{key}: P ({b['type']})")
+        a.plot(t, p, lw=1, color=c, label=f"{key}: P ({b['type']})")
         if b.get("P_mean"):
-            ax.axhline(b["P_mean"], color=c, ls="--", lw=1.2,
-                       label=f"{key}: mean P {b['P_mean']:.4g} N (by revolutions)")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("equivalent load [N]")
-    ax.set_title(f"bearings of {name}: equivalent dynamic load", fontsize=10)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
-    return ax
+            a.axhline(b["P_mean"], color=c, ls="--", lw=1.2,
+                      label=f"{key}: mean P {b['P_mean']:.4g} N (by revolutions)")
+        a.set_ylabel("equivalent load [N]")
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=7)
+    axes[-1].set_xlabel("t [s]")
+    axes[0].set_title(f"bearings of {name}: equivalent dynamic load", fontsize=10)
+    return axes[0]
 
 
 def plot_motor(torque, speed, limits: dict, name: str, ax=None):

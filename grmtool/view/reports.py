@@ -295,11 +295,15 @@ def _gear_fig(t, hist, part, name) -> dict:
 
 
 def _bearing_fig(t, p_hist, part, name) -> dict:
-    series = {f"{k}: P ({part['bearings'][k]['type']})": p for k, p in p_hist.items()}
-    hl = [(b["P_mean"], f"{k}: mean P {b['P_mean']:.4g} N", SERIES_COLOURS[i % 8], "dash")
-          for i, (k, b) in enumerate(part["bearings"].items()) if b.get("P_mean")]
-    return stacked(t, [("equivalent load P", "N", series)],
-                   f"bearings of {name}: equivalent dynamic load", hlines={0: hl}, height_per=260)
+    """One panel per bearing (a pair may carry very different loads), each with its mean."""
+    panels, hl = [], {}
+    for i, (k, p) in enumerate(p_hist.items()):
+        b = part["bearings"][k]
+        panels.append((f"{k}: P", "N", {f"{k}: P ({b['type']})": p}))
+        if b.get("P_mean"):
+            hl[i] = [(b["P_mean"], f"{k}: mean P {b['P_mean']:.4g} N", "#444", "dash")]
+    return stacked(t, panels, f"bearings of {name}: equivalent dynamic load", hlines=hl,
+                   height_per=200)
 
 
 def _motor_fig(hist, name) -> dict:
