@@ -76,9 +76,9 @@ def view_body(mech: Mechanism, scene: Scene, div_id: str = "view3d") -> str:
     from .figure import view_figure
     from .page import figure_div
     note = ("<p class=\"note\">Links are drawn through their joint frames (blue: primary,"
-            " orange: secondary, grey: base); dashed black lines with cones are the joint axes"
-            " (+z); each gear is its pitch disc (spur, ring) or pitch-cone face (bevel) at its"
-            " pitch radius, with a spoke that turns with it; red diamonds are the pitch points,"
+            " orange: secondary, grey: base); dashed black lines are the joint axes,"
+            " solid at their +z end; each gear is its pitch disc (spur, ring) or pitch-cone"
+            " face (bevel) at its pitch radius, with a spoke that turns with it; red diamonds are the pitch points,"
             " magenta squares the motors. Hover for names and values; drag to turn, scroll to"
             " zoom; the legend hides parts; <i>show link frames</i> draws every link's"
             " frame (x red, y green, z blue).</p>")

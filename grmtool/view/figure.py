@@ -89,20 +89,18 @@ class _Builder:
             texts += [f"joint {name} ({kind}), axis {labels[j]}"
                       + (f", motor {act[j]}" if j in act else "")] * 3
         self.add({"type": "scatter3d", "mode": "lines", "name": "joint axes",
-                  "legendgroup": "axes", "line": {"color": "black", "width": 3, "dash": "dash"},
+                  "legendgroup": "axes", "line": {"color": "black", "width": 4, "dash": "dash"},
                   "hovertext": texts, "hoverinfo": "text", **_xyz(seg(0))},
                  lambda p: _xyz(seg(p)))
 
-        def heads(p):
+        def heads(p):                 # the +z end of each axis, drawn solid and thick
             tip = s.axis_point[p] + 0.5 * L * s.axis_dir[p]
-            d = s.axis_dir[p]
-            return {**_xyz(tip), "u": typed(d[:, 0]), "v": typed(d[:, 1]), "w": typed(d[:, 2])}
+            return _xyz(_segments(tip - 0.22 * L * s.axis_dir[p], tip))
 
-        self.add({"type": "cone", "name": "joint axes", "legendgroup": "axes",
-                  "showlegend": False, "showscale": False, "anchor": "tip",
-                  "sizemode": "absolute", "sizeref": 0.06 * s.size,
-                  "colorscale": [[0, "black"], [1, "black"]],
-                  "hovertext": [f"joint {n}: +z of its axis" for n in m.joint_names],
+        self.add({"type": "scatter3d", "mode": "lines", "name": "joint axes (+z end)",
+                  "legendgroup": "axes", "showlegend": False,
+                  "line": {"color": "black", "width": 9},
+                  "hovertext": [f"joint {n}: +z end of its axis" for n in m.joint_names for _ in range(3)],
                   "hoverinfo": "text", **heads(0)}, heads)
 
     def gears(self):
@@ -137,7 +135,8 @@ class _Builder:
 
                 def verts(p, rim=rim, inner=inner):
                     return _xyz(np.vstack([rim[p, :n], inner[p, :n]]))
-            self.add({"type": "mesh3d", "name": f"{pname} ({g.teeth} teeth)",
+            self.add({"type": "mesh3d",
+                      "name": f"{pname} {gs.teeth[u, 0]}:{gs.teeth[u, 1]} {'ring' if kind == 'internal' else kind}",
                       "legendgroup": f"gear {pname}", "legendgrouptitle": {"text": f"gear pair {pname}"},
                       "showlegend": g.side == 0, "color": colour,
                       "opacity": 0.45 if g.ring else 0.6, "flatshading": True,
