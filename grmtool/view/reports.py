@@ -220,6 +220,8 @@ def analysis_page(res, summary: dict) -> str:
              ' the mesh frame: tangential (y), radial (x, towards j\'s centre when negative),'
              ' axial (z, along j\'s axis).</p>')
     gs = mech.gears
+    if not gs.count:
+        page.add("<p>(no gear pairs)</p>")
     for u, g in enumerate(gs.names):
         page.add(f'<div class="part info"><h3>gear pair {esc(g)}: {esc(gs.kind[u])},'
                  f" {gs.teeth[u, 0]}:{gs.teeth[u, 1]} teeth, {esc(mech.link_names[gs.link_j[u]])}"

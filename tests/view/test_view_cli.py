@@ -193,3 +193,34 @@ def test_report_page_lists_failing_parts_first(tmp_path):
     verdict = html[html.index("Status:"): html.index('id="gears"')]
     assert 'badge fail">fail' in verdict and "motors.M1" in verdict and "peak" in verdict
     assert 'class="part fail"' in html
+
+
+SERIAL = """\
+name: serial
+base: base
+end_effector: arm2
+links:
+  base: {}
+  arm1: {mass: 1.0, com: [-0.2, 0, 0], inertia: {xx: 0.001, yy: 0.01, zz: 0.01}}
+  arm2: {mass: 1.0, com: [-0.2, 0, 0], inertia: {xx: 0.001, yy: 0.01, zz: 0.01}}
+joints:
+  q1: {parent: base, child: arm1, dh: {a: 0.4}}
+  q2: {parent: arm1, child: arm2, dh: {a: 0.4}}
+actuators:
+  M1: {joint: q1}
+  M2: {joint: q2}
+"""
+
+
+def test_a_planar_robot_without_gears_is_drawn_and_paged(tmp_path):
+    """No gears, no secondary links, a flat mechanism: the view, the picture and the
+    analysis page still work (nothing assumes the example's parts)."""
+    mech = tmp_path / "serial.yaml"
+    mech.write_text(SERIAL)
+    traj = tmp_path / "serial.csv"
+    traj.write_text("t,q1,q2\n" + "".join(f"{0.01 * k},{0.01 * k},{-0.02 * k}\n" for k in range(30)))
+    ok("view", mech, traj, "--out", tmp_path / "v.html", "--png", tmp_path / "v.png")
+    assert_offline((tmp_path / "v.html").read_text(encoding="utf-8"))
+    ok("analyze", mech, traj, "--out", tmp_path / "a")
+    html = (tmp_path / "a" / "analysis.html").read_text(encoding="utf-8")
+    assert "motor M2 on joint q2" in html and "(no gear pairs)" in html
