@@ -141,9 +141,17 @@ def test_a_1e4_sample_analysis_page_stays_under_10_mb(tmp_path):
     assert size < 10e6, size
 
 
-def test_report_writes_report_html_with_status_and_reasons(tmp_path):
-    traj = every_nth(REACH, tmp_path)
-    ok("report", SIZED, traj, "--out", tmp_path / "r")
+@pytest.fixture(scope="module")
+def sized_report(tmp_path_factory) -> Path:
+    """One report folder of paper-3dof-sized over the reach (every 10th row)."""
+    tmp = tmp_path_factory.mktemp("sized")
+    ok("report", SIZED, every_nth(REACH, tmp), "--out", tmp / "r")
+    return tmp / "r"
+
+
+def test_report_writes_report_html_with_status_and_reasons(sized_report, tmp_path):
+    import shutil
+    shutil.copytree(sized_report, tmp_path / "r")
     html = (tmp_path / "r" / "report.html").read_text(encoding="utf-8")
     assert_offline(html)
     assert html.index("Status:") < html.index('id="gears"')
@@ -158,15 +166,13 @@ def test_report_writes_report_html_with_status_and_reasons(tmp_path):
     assert (tmp_path / "r" / "report.html").exists()
 
 
-def test_report_page_takes_a_top_level_status_and_incomplete_reasons(tmp_path):
+def test_report_page_takes_a_top_level_status_and_incomplete_reasons(sized_report):
     """The page reads the status from the report's data dict: the current summary.status,
     or a top-level ``status`` (pass / fail / incomplete); a part's reasons of fail and
     incomplete are listed in the verdict."""
     from grmtool.sizing.report import Report
     from grmtool.view.reports import report_page, report_status
-    traj = every_nth(REACH, tmp_path)
-    ok("report", SIZED, traj, "--out", tmp_path / "r")
-    data = json.loads((tmp_path / "r" / "report.json").read_text())
+    data = json.loads((sized_report / "report.json").read_text())
     assert report_status(data) == data["summary"]["status"] == "pass"
     data["status"] = "incomplete"
     data["motors"]["M2"]["status"] = "incomplete"
