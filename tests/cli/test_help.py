@@ -11,7 +11,7 @@ from cli_helpers import ROOT, ok, run
 from grmtool.cli.app import app
 
 COMMANDS = ["graph", "schema", "analyze", "trajectory", "sweep", "report", "simulate", "export",
-            "import"]
+            "import", "view"]
 # the options each command documents (besides --help)
 OPTIONS = {
     "graph": ["--json", "--png"],
@@ -28,6 +28,7 @@ OPTIONS = {
                  "--start-rates", "--angle-unit", "--method", "--rtol", "--atol", "--force"],
     "export": ["--format", "--out"],
     "import": [],
+    "view": ["--out", "--png", "--angle-unit", "--space", "--frames"],
 }
 DOCS = ROOT / "docs" / "cli.md"
 
