@@ -6,7 +6,7 @@ from typing import Literal
 
 import numpy as np
 
-from .dynamics import checks
+from .dynamics import ENGINES, checks
 from .dynamics.kinematics import inertia_wrenches, link_motion
 from .dynamics.simultaneous import simultaneous
 from .dynamics.two_step import two_step
@@ -16,11 +16,50 @@ from .results import Named, Results
 
 Method = Literal["two-step", "simultaneous"]
 Engine = Literal["auto", "generated", "compiled", "numpy"]
+METHODS: tuple[str, ...] = ("two-step", "simultaneous")
+# the engines each method runs on (the simultaneous solve exists as numpy only)
+METHOD_ENGINES: dict[str, tuple[str, ...]] = {"two-step": ENGINES,
+                                              "simultaneous": ("auto", "numpy")}
 
-# "auto" takes the mechanism's generated kernel from this many samples in one call (its
-# first compilation, a few seconds once per machine, pays for itself), or whenever it
-# has been compiled before; below, the generic compiled kernel
+# "auto" (see pick_engine): a compile is worth it when the numpy reference would take
+# longer than it. Measured on this 2-core machine under load: the reference ~40 µs per
+# sample of paper-3dof (bendix-wrist ~60), the generated kernel's compile ~4-5 s, its run
+# ~2 µs per sample. So a run of fewer samples than this takes the reference, unless the
+# generated kernel is already compiled (in this process or in the cache).
 GENERATED_MIN_SAMPLES = 100_000
+
+
+def check_engine(method: str, engine: str) -> None:
+    """ValueError listing the valid choices for an unknown method, an unknown engine or an
+    engine the method does not run on."""
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; use one of: {', '.join(METHODS)}")
+    if engine not in ENGINES:
+        raise ValueError(f"unknown engine {engine!r}; use one of: {', '.join(ENGINES)}")
+    valid = METHOD_ENGINES[method]
+    if engine not in valid:
+        raise ValueError(f"engine {engine!r} does not run method {method!r};"
+                         f" its engines: {', '.join(valid)}")
+
+
+def pick_engine(mech: Mechanism, samples: int, has_load_force: bool = False,
+                has_load_moment: bool = False, engine: str = "auto",
+                method: str = "two-step") -> str:
+    """The engine that runs: ``engine`` itself unless it is "auto"; "auto" is "generated"
+    when that kernel costs no compile (loaded here, or whole in the cache) or when
+    ``samples`` (of the whole run) pay its compile back, else "numpy" (no numba imported).
+    """
+    check_engine(method, engine)
+    if engine != "auto":
+        return engine
+    from .dynamics import generated
+    from .dynamics.fast import HAVE_NUMBA
+    if method != "two-step" or not HAVE_NUMBA:
+        return "numpy"
+    if samples >= GENERATED_MIN_SAMPLES or generated.available(mech, has_load_force,
+                                                               has_load_moment):
+        return "generated"
+    return "numpy"
 
 
 def _as_samples(name: str, x, n: int) -> np.ndarray:
@@ -37,7 +76,8 @@ def _as_samples(name: str, x, n: int) -> np.ndarray:
 
 def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
                      load_force=None, load_moment=None, method: Method = "two-step",
-                     rates_derived: bool = False, engine: Engine = "auto") -> Results:
+                     rates_derived: bool = False, engine: Engine = "auto",
+                     run_samples: int | None = None) -> Results:
     """Motor torques, mesh forces and joint reactions over N samples.
 
     theta, theta_d, theta_dd: (N, n) primary joint variables (rad, rad/s, rad/s²), chain
@@ -46,8 +86,12 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     engine: for the two-step method, "generated" (numba: a kernel generated for this
     mechanism, see :mod:`grmtool.dynamics.generated`), "compiled" (numba: one generic
     kernel for every mechanism) or "numpy" (the reference implementation); "auto" takes
-    a compiled one when numba is installed (see :func:`compiled_kernel`).
+    the reference for short runs and the generated kernel once it pays back or is already
+    compiled (see :func:`pick_engine`; ``run_samples``: the samples of the whole run this
+    call is a part of, default N). The simultaneous method runs on numpy ("auto" or
+    "numpy"). Unknown or invalid choices raise a ValueError listing the valid ones.
     """
+    check_engine(method, engine)
     n = mech.n_primary
     theta = _as_samples("theta", theta, n)
     theta_d = _as_samples("theta_d", theta_d, n)
@@ -59,10 +103,13 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     for name, arr in (("load_force", load_force), ("load_moment", load_moment)):
         if arr is not None and np.shape(arr) != (N, 3):
             raise TrajectoryError(f"{name} must have shape ({N}, 3), got {np.shape(arr)}")
-    from .dynamics.fast import HAVE_NUMBA
-    if method == "two-step" and engine != "numpy" and (HAVE_NUMBA or engine != "auto"):
-        return _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                                  rates_derived, engine)
+    chosen = pick_engine(mech, max(N, run_samples or 0), load_force is not None,
+                         load_moment is not None, engine, method)
+    if chosen != "numpy":
+        r = _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
+                               rates_derived, "auto" if engine == "auto" else chosen)
+        if r is not None:
+            return r
     timings = {}
     tic = time.perf_counter()
     motion = link_motion(mech, theta, theta_d, theta_dd)
@@ -76,7 +123,7 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
         jf, jm = sol.joint_force, sol.joint_moment
         axial_res = jm[:, :, 2].copy()
         axial_res[:, mech.actuator_joint] -= xi
-    elif method == "simultaneous":
+    else:
         sol = simultaneous(mech, motion, f_star, n_star, load_force, load_moment)
         tangential, xi = sol.tangential, sol.motor_torque
         gs = mech.gears
@@ -85,8 +132,6 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
         jf, jm = sol.joint_force, sol.joint_moment
         axial_res = np.zeros_like(jm[:, :, 2])      # the axial balance is one of its equations
         inconsistent = sol.inconsistent
-    else:
-        raise ValueError(f"unknown method {method!r}; use 'two-step' or 'simultaneous'")
     timings["dynamics"] = time.perf_counter() - tic
     speed = motion.joint_rate[:, mech.actuator_joint]
     power = xi * speed
@@ -112,14 +157,12 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
 
 def compiled_kernel(mech: Mechanism, samples: int, has_load_force: bool = False,
                     has_load_moment: bool = False, engine: Engine = "auto") -> str:
-    """Which compiled kernel runs: "generated" or "generic"."""
-    if engine in ("generated", "compiled"):
-        return "generated" if engine == "generated" else "generic"
-    from .dynamics import generated
-    if samples >= GENERATED_MIN_SAMPLES or generated.available(mech, has_load_force,
-                                                               has_load_moment):
-        return "generated"
-    return "generic"
+    """Which compiled kernel a compiled run takes: "generated" or "generic" ("auto": the
+    generated one, which compiles in a fraction of the generic one's time)."""
+    check_engine("two-step", engine)
+    if engine == "numpy":
+        raise ValueError("engine 'numpy' runs no compiled kernel")
+    return "generic" if engine == "compiled" else "generated"
 
 
 def run_compiled(mech: Mechanism, theta, theta_d, theta_dd, load_force=None, load_moment=None,
@@ -135,14 +178,27 @@ def run_compiled(mech: Mechanism, theta, theta_d, theta_dd, load_force=None, loa
     if compiled_kernel(mech, len(theta), load_force is not None, load_moment is not None,
                        engine) == "generated":
         o = two_step_generated(*args, stop=stop)
+        if o is None and engine == "auto" and not _generic_worth_it(len(theta)):
+            return None                  # "auto": the reference takes these samples
     return o if o is not None else two_step_fast(*args, stop=stop)
 
 
+GENERIC_MIN_SAMPLES = 500_000    # the generic kernel's ~20 s compile pays back from here
+
+
+def _generic_worth_it(samples: int) -> bool:
+    from .dynamics import kernelcache
+    from .dynamics.fast import generic_source
+    return samples >= GENERIC_MIN_SAMPLES or kernelcache.is_cached(generic_source())
+
+
 def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                       rates_derived, engine: Engine) -> Results:
+                       rates_derived, engine: Engine) -> Results | None:
     tic = time.perf_counter()
     o = run_compiled(mech, theta, theta_d, theta_dd, load_force, load_moment, engine)
     elapsed = time.perf_counter() - tic
+    if o is None:
+        return None
     acts, pairs = mech.actuator_names, mech.gears.names
     xi, speed = o["motor_torque"], o["motor_speed"]
     return Results(
@@ -176,7 +232,8 @@ def analyze(mech: Mechanism, traj, *, method: Method = "two-step",
         lm = traj.load_moment[sl] if traj.load_moment is not None else None
         parts.append(inverse_dynamics(mech, traj.theta[sl], traj.theta_d[sl], traj.theta_dd[sl],
                                       t=traj.t[sl], load_force=lf, load_moment=lm, method=method,
-                                      rates_derived=traj.rates_derived, engine=engine))
+                                      rates_derived=traj.rates_derived, engine=engine,
+                                      run_samples=N))
         if progress is not None:
             progress(sl.stop, N)
     return concatenate(parts)
@@ -206,19 +263,25 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
                  out_format: str = "csv", method: Method = "two-step", verify: bool = False,
                  plots: bool = True, force: bool = False, angle_unit: str = "rad",
                  space: str = "joints", chunk_rows: int | None = None, progress=None,
-                 profile: bool = False, extra_summary: dict | None = None) -> dict:
+                 profile: bool = False, extra_summary: dict | None = None,
+                 engine: Engine = "auto", expected_samples: int = 0) -> dict:
     """Stream a trajectory file through the inverse dynamics into an analysis folder.
 
     Memory is bounded by the chunk size, whatever the trajectory's length. Returns the
     summary (also written as summary.json); with ``verify``, the other method runs on every
     chunk and the largest relative disagreement is recorded; with ``profile``, the time of
-    each stage (load, kinematics, step 1, step 2, write) is recorded under "profile".
+    each stage (load, compile/cache load, kinematics, step 1, step 2, write) is recorded
+    under "profile". ``engine``: see :func:`inverse_dynamics`; "auto" decides by
+    ``expected_samples`` (the file's, estimated) and the samples read so far.
     """
     from .results import disagreement
     from .sink import AnalysisSink
     from .trajectory.stream import CHUNK_ROWS, iter_trajectory
     chunk_rows = chunk_rows or CHUNK_ROWS
-    prof = {"load": 0.0, "kinematics": 0.0, "step 1": 0.0, "step 2": 0.0, "write": 0.0}
+    check_engine(method, engine)
+    prof = {"load": 0.0, "compile/cache load": 0.0, "kinematics": 0.0, "step 1": 0.0,
+            "step 2": 0.0, "write": 0.0}
+    warmed = False
     worst: dict[str, float] = {}
     other = "simultaneous" if method == "two-step" else "two-step"
     done = 0
@@ -233,14 +296,27 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
             prof["load"] += time.perf_counter() - tic
             if traj is None:
                 break
+            run_samples = max(expected_samples, done + traj.t.shape[0])
+            lf, lm = traj.load_force, traj.load_moment
+            chosen = pick_engine(mech, run_samples, lf is not None, lm is not None, engine,
+                                 method)
+            if chosen != "numpy" and not warmed:
+                # compile (announced) or load the kernel on one sample: its own stage
+                tic = time.perf_counter()
+                run_compiled(mech, traj.theta[:1], traj.theta_d[:1], traj.theta_dd[:1],
+                             None if lf is None else lf[:1], None if lm is None else lm[:1],
+                             engine="auto" if engine == "auto" else chosen)
+                prof["compile/cache load"] += time.perf_counter() - tic
+                warmed = True
             tic = time.perf_counter()
             r = inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
-                                 load_force=traj.load_force, load_moment=traj.load_moment,
-                                 method=method, rates_derived=traj.rates_derived)
+                                 load_force=lf, load_moment=lm, method=method,
+                                 rates_derived=traj.rates_derived, engine=engine,
+                                 run_samples=run_samples)
             elapsed = time.perf_counter() - tic
             if profile:
                 if method == "two-step" and r.timings.keys() == {"dynamics"}:
-                    parts = profile_chunk(mech, traj)
+                    parts = profile_chunk(mech, traj, engine=chosen)
                     scale = elapsed / max(sum(parts.values()), 1e-12)
                     for k, v in parts.items():
                         prof[k] += v * scale

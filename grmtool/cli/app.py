@@ -78,6 +78,14 @@ class MethodChoice(str, Enum):
     simultaneous = "simultaneous"
 
 
+# inverse-dynamics engines, from the one list (grmtool.dynamics.ENGINES)
+from ..dynamics import ENGINES as _ENGINES  # noqa: E402
+EngineChoice = Enum("EngineChoice", {e: e for e in _ENGINES}, type=str)
+_ENGINE_HELP = ("Engine of the two-step method: auto (the numpy reference for short runs, the"
+                " mechanism's compiled kernel once it pays back or is cached), generated,"
+                " compiled or numpy.")
+
+
 class AngleUnit(str, Enum):
     rad = "rad"
     deg = "deg"
@@ -158,7 +166,8 @@ def analyze(
     space: Annotated[Space, typer.Option(help="Columns are primary joints, or actuators (Θ = A⁻ᵀ Q).")] = Space.joints,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing result folder.")] = False,
     format: Annotated[TableFormat, typer.Option("--format", help="Format of the output tables (Parquet needs pyarrow).")] = None,
-    profile: Annotated[bool, typer.Option("--profile", help="Print where the time goes (load, kinematics, step 1, step 2, write).")] = False,
+    profile: Annotated[bool, typer.Option("--profile", help="Print where the time goes (load, compile/cache load, kinematics, step 1, step 2, write).")] = False,
+    engine: Annotated[EngineChoice, typer.Option("--engine", metavar="ENGINE", help=_ENGINE_HELP)] = EngineChoice.auto,
 ):
     """Run the inverse dynamics over a trajectory and write load histories, checks,
     a summary and plots. Long trajectories are streamed in chunks (bounded memory)."""
@@ -176,12 +185,18 @@ def analyze(
     load_time = time.perf_counter() - tic
     extra = {"inputs": {"mechanism": str(mechanism), "trajectory": str(trajectory),
                         "space": space.value, "angle_unit": angle_unit.value}}
+    if method == MethodChoice.simultaneous and engine.value not in ("auto", "numpy"):
+        from ..errors import GrmError
+        raise GrmError(f"--engine {engine.value} runs only the two-step method; the simultaneous"
+                       " method runs on numpy (use --engine auto or numpy)", key="--engine")
+    rows = _estimate_rows(trajectory, in_format)
     summary = _with_progress(
         lambda cb: analyze_file(mech, trajectory, out, out_format=out_format,
                                 method=method.value, verify=verify, plots=not no_plots,
                                 force=force, angle_unit=angle_unit.value, space=space.value,
-                                progress=cb, profile=profile, extra_summary=extra),
-        _estimate_rows(trajectory, in_format), "analysing")
+                                progress=cb, profile=profile, extra_summary=extra,
+                                engine=engine.value, expected_samples=rows),
+        rows, "analysing")
     con = _console()
     for w in mech.warnings:
         con.print(f"warning: {w}", markup=False)
@@ -220,6 +235,7 @@ def report(
     angle_unit: Annotated[AngleUnit, typer.Option(help="Unit of the angle columns of the trajectory.")] = AngleUnit.rad,
     space: Annotated[Space, typer.Option(help="Columns are primary joints, or actuators (Θ = A⁻ᵀ Q).")] = Space.joints,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing result folder.")] = False,
+    engine: Annotated[EngineChoice, typer.Option("--engine", metavar="ENGINE", help=_ENGINE_HELP)] = EngineChoice.auto,
 ):
     """Size gears, bearings and motors from the load histories of a duty cycle:
     pass/fail per part, the size that would pass, report.md, report.json and plots."""
@@ -227,7 +243,7 @@ def report(
     from .report_render import report_tables
     run = run_report(mechanism, trajectory, results=results, out=out, force=force,
                      plots=not no_plots, angle_unit=angle_unit.value, space=space.value,
-                     runner=_with_progress)
+                     runner=_with_progress, engine=engine.value)
     con = _console()
     report_tables(run.report.data, con)
     con.print(f"report written to {run.folder}/", markup=False)
@@ -283,13 +299,56 @@ def trajectory_cmd(
 
 
 def _with_progress(fn, total: int, label: str):
-    """Run ``fn(callback)`` with a progress bar on long runs (``callback(done)``)."""
+    """Run ``fn(callback)`` with a progress bar on long runs (``callback(done)``). A kernel
+    compile is announced in one line, and shown as its own moving task on the bar."""
+    from ..dynamics import kernelcache
     if total < 200_000 or not sys.stderr.isatty():
         return fn(None)
     from rich.progress import Progress
     with Progress(console=_console(stderr=True), transient=True) as bar:
         task = bar.add_task(label, total=total)
-        return fn(lambda done: bar.update(task, completed=min(done, total)))
+        state = {}
+
+        def compiling(estimate_s):
+            bar.console.print(kernelcache.compile_message(estimate_s), markup=False)
+            state["c"] = bar.add_task("compiling", total=None)
+
+        def cb(done):
+            if "c" in state:
+                bar.remove_task(state.pop("c"))
+            bar.update(task, completed=min(done, total))
+        with kernelcache.on_compile(compiling):
+            return fn(cb)
+
+
+cache_app = typer.Typer(help="The compiled-kernel cache: where it is, its size; clear it.",
+                        no_args_is_help=True)
+app.add_typer(cache_app, name="cache")
+
+
+@cache_app.command("info")
+@_user_errors
+def cache_info():
+    """Print the kernel cache's folder, entries, size and cap."""
+    from ..dynamics import kernelcache
+    i = kernelcache.info()
+    mb = 1024 * 1024
+    con = _console()
+    con.print(f"folder: {i['folder']}", markup=False)
+    con.print(f"entries: {i['entries']} ({i['damaged']} damaged or incomplete)", markup=False)
+    con.print(f"size: {i['bytes'] / mb:.1f} MB of {i['max_bytes'] / mb:.0f} MB"
+              " (cap: $GRMTOOL_CACHE_MAX_MB; least recently used entries go first)",
+              markup=False)
+
+
+@cache_app.command("clear")
+@_user_errors
+def cache_clear():
+    """Delete every compiled kernel of the cache (they are rebuilt when needed)."""
+    from ..dynamics import kernelcache
+    n = kernelcache.clear()
+    _console().print(f"removed {n} kernel{'s' if n != 1 else ''} from"
+                     f" {kernelcache.configured_dir()}", markup=False)
 
 
 def main() -> None:

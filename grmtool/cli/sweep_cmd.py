@@ -15,11 +15,7 @@ import typer
 from .app import _console, _user_errors
 
 
-class Engine(str, Enum):
-    auto = "auto"
-    generated = "generated"
-    compiled = "compiled"
-    numpy = "numpy"
+from .app import EngineChoice as Engine  # noqa: E402  (the one list of engines)
 
 
 class TableFormat(str, Enum):

@@ -10,26 +10,26 @@ Nothing is allocated per sample; the work arrays are allocated once per call.
 """
 from __future__ import annotations
 
+import functools
+import importlib.util
+import inspect
+import textwrap
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
 
-try:
-    import numba
-    from numba import njit
-    import llvmlite.binding as _llvm
-    # the loops over samples touch many rows of one work array; let LLVM's vectoriser
-    # emit the run-time overlap checks it needs for them (LLVM's default allows few)
-    _llvm.set_option("", "-vectorize-memory-check-threshold=4096")
-    try:    # on AVX-512, 8 lanes measured ~25 % faster than LLVM's own choice of 4
-        if _llvm.get_host_cpu_features().get("avx512f"):
-            _llvm.set_option("", "-force-vector-width=8")
-    except Exception:                              # only a tuning hint
-        pass
+# numba is imported only when a compiled kernel runs (see generic_kernel); the kernels'
+# LLVM options are set only around grmtool's own compiles (see .kernelcache)
+HAVE_NUMBA = importlib.util.find_spec("numba") is not None
 
-    HAVE_NUMBA = True
-except ImportError:          # pragma: no cover - numba is a dependency; the numpy path remains
-    HAVE_NUMBA = False
+
+def njit(*args, **options):
+    """Marks a kernel function below: its source is compiled by numba, with these
+    options, in a module of the kernel cache (:func:`generic_kernel`); here it stays
+    plain Python, so importing this module imports no numba."""
+    return lambda fn: fn
+
 
 BLOCK = 128                 # samples per block of the work arrays
 # unsigned component offsets: with unsigned indices numba emits no negative-index
@@ -98,7 +98,7 @@ def fast_model(mech) -> FastModel:
         kco += list(np.asarray(b.coupling).ravel())
         kcp.append(len(kco))
     gs = mech.gears
-    f = lambda a, dt=np.float64: np.ascontiguousarray(np.asarray(a, dtype=dt))
+    f = lambda a, dt=np.float64: np.require(np.asarray(a, dtype=dt), requirements=["C", "W"])
     i64 = np.int64
     return FastModel(
         n=mech.n_primary, parent=f(mech.parent, i64), theta_offset=f(mech.theta_offset),
@@ -116,16 +116,28 @@ def fast_model(mech) -> FastModel:
         load_point=f(mech.load_point))
 
 
-_CACHE: dict[int, tuple[object, FastModel]] = {}
+def _per_mechanism(store: dict, mech) -> dict:
+    """A dict of values kept for ``mech`` while it lives: keyed by its id and dropped by
+    a weak reference's callback, so that no cache keeps a Mechanism alive."""
+    k = id(mech)
+    hit = store.get(k)
+    if hit is not None and hit[0]() is mech:
+        return hit[1]
+    d: dict = {}
+    store[k] = (weakref.ref(mech, lambda _r, k=k: store.pop(k, None)), d)
+    return d
+
+
+_CACHE: dict = {}
 
 
 def get_fast_model(mech) -> FastModel:
     """The flattened constants of ``mech``, built once per Mechanism object."""
-    hit = _CACHE.get(id(mech))
-    if hit is None or hit[0] is not mech:
-        hit = (mech, fast_model(mech))
-        _CACHE[id(mech)] = hit
-    return hit[1]
+    d = _per_mechanism(_CACHE, mech)
+    fm = d.get("fm")
+    if fm is None:
+        fm = d["fm"] = fast_model(mech)
+    return fm
 
 
 # offsets of the per-link state in the work array S (link, component, sample)
@@ -495,22 +507,44 @@ if HAVE_NUMBA:
                         o_axres[s] = abs(nz)
 
 
-def _quiet_stderr(fn, *args):
-    """Run ``fn`` with the process's stderr (file descriptor 2) sent to /dev/null: LLVM
-    writes "loop not vectorized" notes there while compiling loops it was told to
-    vectorise; they are not for the user."""
-    import os
-    import sys
-    sys.stderr.flush()
-    saved = os.dup(2)
-    null = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(null, 2)
-        return fn(*args)
-    finally:
-        os.dup2(saved, 2)
-        os.close(saved)
-        os.close(null)
+@functools.lru_cache(maxsize=1)
+def generic_source() -> str:
+    """The module of the generic kernel, as the kernel cache compiles it: the functions
+    marked ``@njit`` above, with their constants."""
+    head = ["import numba", "import numpy as np", "from numba import njit", "",
+            f"BLOCK = {BLOCK}", f"_NS = {_NS}", "_U0 = np.uint64(0)"]
+    head += [f"_K{k} = np.uint64({k * BLOCK})" for k in range(32)]
+    body = [textwrap.dedent(inspect.getsource(f)) for f in (_forward_link, _kernel)]
+    return "\n".join(head) + "\n\n\n" + "\n\n".join(body)
+
+
+GENERIC_COMPILE_S = 20.0     # about, on this 2-core machine (measured 21 s under load)
+
+
+def generic_kernel():
+    """The generic kernel (compiled on its first call, or loaded from the cache)."""
+    from . import kernelcache
+    return kernelcache.load(generic_source(), "_kernel", GENERIC_COMPILE_S)
+
+
+def as_input(a) -> np.ndarray:
+    """``a`` as a C-contiguous, writable float64 array (a copy only when it is not one):
+    a read-only array would be another argument type to numba, and so another compile."""
+    return np.require(a, dtype=np.float64, requirements=["C", "W"])
+
+
+def check_shapes(mech, theta, theta_d, theta_dd, load_force=None, load_moment=None) -> None:
+    """ValueError naming the argument and both shapes unless theta, theta_d, theta_dd are
+    (N, n) and the loads (N, 3)."""
+    n = mech.n_primary
+    shape = np.shape(theta)
+    if len(shape) != 2 or shape[1] != n:
+        raise ValueError(f"theta has shape {shape}, expected (N, {n}) (one column per primary joint)")
+    N = shape[0]
+    for name, a, want in (("theta_d", theta_d, (N, n)), ("theta_dd", theta_dd, (N, n)),
+                          ("load_force", load_force, (N, 3)), ("load_moment", load_moment, (N, 3))):
+        if a is not None and np.shape(a) != want:
+            raise ValueError(f"{name} has shape {np.shape(a)}, expected {want} (as theta {shape})")
 
 
 _PAGE_DOUBLES = max(1, __import__("mmap").PAGESIZE // 8)
@@ -544,6 +578,7 @@ def two_step_fast(mech, theta, theta_d, theta_dd, load_force=None, load_moment=N
     ``stop`` (profiling only): 1 stops after the kinematics, 2 after step 1.
     ``out``: the dict returned by an earlier call with the same N, whose arrays are
     overwritten (preallocated outputs: no page faults for a new 250 B/sample)."""
+    check_shapes(mech, theta, theta_d, theta_dd, load_force, load_moment)
     fm = get_fast_model(mech)
     theta = np.ascontiguousarray(theta, dtype=np.float64)
     N = theta.shape[0]
@@ -558,17 +593,17 @@ def two_step_fast(mech, theta, theta_d, theta_dd, load_force=None, load_moment=N
     if out is None or out["kinetic_energy"].shape != (N,):
         out = _new_outputs(cols, N, J, m, na)
     dummy = np.zeros((1, 3))
-    lf = dummy if load_force is None else np.ascontiguousarray(load_force, dtype=np.float64)
-    lm = dummy if load_moment is None else np.ascontiguousarray(load_moment, dtype=np.float64)
-    # (a call may compile a new specialisation: LLVM's notes go to /dev/null)
-    _quiet_stderr(_kernel, fm.n, fm.parent, fm.theta_offset, fm.rx, fm.p_child, fm.fixed_rot, fm.fixed_origin,
+    lf = dummy if load_force is None else as_input(load_force)
+    lm = dummy if load_moment is None else as_input(load_moment)
+    # (a call may compile a new specialisation: see .kernelcache)
+    generic_kernel()(fm.n, fm.parent, fm.theta_offset, fm.rx, fm.p_child, fm.fixed_rot, fm.fixed_origin,
             fm.mass, fm.com, fm.inertia, fm.G, fm.bearing_offset, fm.act_joint, fm.joint_act,
             fm.gear_c, fm.gear_j, fm.gear_k, fm.mesh_rot, fm.contact, fm.radial_coef,
             fm.axial_coef, fm.blk_ptr, fm.blk_eq, fm.blk_unk, fm.blk_inv_ptr, fm.blk_inv,
             fm.kn_ptr, fm.kn_unk, fm.kn_coef_ptr, fm.kn_coef, fm.gravity, fm.load_force,
             fm.load_moment, fm.load_point, cos_t, sin_t,
-            np.ascontiguousarray(np.asarray(theta_d, dtype=np.float64).T),
-            np.ascontiguousarray(np.asarray(theta_dd, dtype=np.float64).T), lf, lm,
+            as_input(np.asarray(theta_d, dtype=np.float64).T),
+            as_input(np.asarray(theta_dd, dtype=np.float64).T), lf, lm,
             load_force is not None, load_moment is not None,
             out["motor_torque"], out["motor_speed"], out["tangential"], out["radial"],
             out["axial"], out["joint_force"], out["joint_moment"], out["kinetic_energy"],

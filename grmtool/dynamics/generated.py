@@ -18,22 +18,19 @@ so the generated kernel gives the generic kernel's numbers up to the last bit (t
 tests compare both with the reference), except cosine and sine: fdlibm's kernels
 against the C library's, each within an ulp.
 
-The source is hashed; it and numba's machine code are cached on disk (see
-:func:`cache_dir`), so a mechanism is compiled once per machine, not once per run.
+The source and numba's machine code are cached on disk by :mod:`.kernelcache` (keyed by
+the source, this generator's version, the LLVM options, numba's version and the CPU), so
+a mechanism is compiled once per machine, not once per run.
 """
 from __future__ import annotations
 
-import hashlib
-import importlib.util
-import os
-import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from .fast import HAVE_NUMBA, get_fast_model, prefaulted
+from . import kernelcache
+from .fast import HAVE_NUMBA, _per_mechanism, as_input, check_shapes, get_fast_model, prefaulted
 
 # beyond this |angle| (rad) the three-part Cody-Waite reduction of the kernel's sine
 # and cosine would lose digits; the caller then takes the generic kernel (numpy's trig)
@@ -515,70 +512,44 @@ def output_rows(mech) -> dict[str, int]:
 
 
 def cache_dir() -> Path:
-    """Where generated kernels (source and machine code) are kept: ``$GRMTOOL_CACHE_DIR``,
-    else ``$XDG_CACHE_HOME/grmtool/kernels``, else ``~/.cache/grmtool/kernels``."""
-    env = os.environ.get("GRMTOOL_CACHE_DIR")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "grmtool" / "kernels"
+    """Where generated kernels (source and machine code) are kept: see
+    :func:`grmtool.dynamics.kernelcache.cache_dir`."""
+    return kernelcache.cache_dir()
 
 
-_LOADED: dict[str, object] = {}
+def compile_estimate_s(source: str) -> float:
+    """About how long numba takes to compile ``source`` on this (2-core) machine: ~4 s
+    for the 32 kB of paper-3dof's kernel, growing with the source."""
+    return 1.0 + len(source) / 10_000
 
 
-def _kernel_path(source: str) -> tuple[str, Path]:
-    key = hashlib.sha256(source.encode()).hexdigest()[:20]
-    return key, cache_dir() / f"k_{key}.py"
+def _load(source: str) -> kernelcache.Kernel:
+    """The kernel of ``source``, through the on-disk cache (:mod:`.kernelcache`): numba
+    compiles it on the first call, or loads its cached machine code."""
+    return kernelcache.load(source, "kernel", compile_estimate_s(source))
 
 
-def _load(source: str):
-    """Import the kernel of ``source`` from the cache folder (writing it there first);
-    numba compiles it on the first call, or loads its cached machine code."""
-    key, path = _kernel_path(source)
-    fn = _LOADED.get(key)
-    if fn is not None:
-        return fn
-    folder = path.parent
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError:                     # no writable cache: a per-user temporary one
-        folder = Path(tempfile.gettempdir()) / f"grmtool-kernels-{os.getuid()}"
-        folder.mkdir(parents=True, exist_ok=True)
-        path = folder / path.name
-    if not path.exists() or path.read_text() != source:
-        fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-        with os.fdopen(fd, "w") as fh:
-            fh.write(source)
-        os.replace(tmp, path)           # atomic: parallel workers may write the same file
-    spec = importlib.util.spec_from_file_location(f"grmtool_kernel_{key}", path)
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module     # numba's cached code looks its module up by name
-    spec.loader.exec_module(module)
-    _LOADED[key] = fn = module.kernel
-    return fn
-
-
-_SOURCES: dict[tuple, tuple[object, str]] = {}
+# generated sources per Mechanism: held beside the Mechanism (a weak reference), so that
+# this cache never keeps a Mechanism alive
+_SOURCES: dict = {}
 
 
 def _source(mech, has_lf: bool, has_lm: bool, stop: int) -> str:
-    k = (id(mech), has_lf, has_lm, stop)
-    hit = _SOURCES.get(k)
-    if hit is None or hit[0] is not mech:
-        hit = (mech, kernel_source(mech, has_lf, has_lm, stop))
-        _SOURCES[k] = hit
-    return hit[1]
+    per_mech = _per_mechanism(_SOURCES, mech)
+    k = (has_lf, has_lm, stop)
+    src = per_mech.get(k)
+    if src is None:
+        src = per_mech[k] = kernel_source(mech, has_lf, has_lm, stop)
+    return src
 
 
 def available(mech, has_lf: bool = False, has_lm: bool = False) -> bool:
-    """Whether the kernel of ``mech`` is loaded in this process or was generated (and so
-    compiled) before, on this machine: then it costs no compilation to use."""
+    """Whether the kernel of ``mech`` is loaded in this process or whole in the cache on
+    this machine (machine code for this CPU, numba and generator): then it costs no
+    compilation to use. Imports no numba."""
     if not HAVE_NUMBA:
         return False
-    source = _source(mech, has_lf, has_lm, 3)
-    key, path = _kernel_path(source)
-    return key in _LOADED or path.exists()
+    return kernelcache.is_cached(_source(mech, has_lf, has_lm, 3))
 
 
 def new_outputs(mech, N: int) -> dict:
@@ -608,17 +579,15 @@ def two_step_generated(mech, theta, theta_d, theta_dd, load_force=None, load_mom
     the generic kernel."""
     if not HAVE_NUMBA:
         raise RuntimeError("the generated kernel needs numba")
-    from .fast import _quiet_stderr
-    th = np.ascontiguousarray(theta, dtype=np.float64)
+    check_shapes(mech, theta, theta_d, theta_dd, load_force, load_moment)
+    th = as_input(theta)
     N = th.shape[0]
     has_lf, has_lm = load_force is not None, load_moment is not None
     kernel = _load(_source(mech, has_lf, has_lm, stop))
     if out is None or out.get("_O") is None or out["_O"].shape[1] != N:
         out = new_outputs(mech, N)
     dummy = np.zeros((1, 3))
-    lf = np.ascontiguousarray(load_force, dtype=np.float64) if has_lf else dummy
-    lm = np.ascontiguousarray(load_moment, dtype=np.float64) if has_lm else dummy
-    # (the first call compiles: LLVM's notes on loops go to /dev/null)
-    over = _quiet_stderr(kernel, th, np.ascontiguousarray(theta_d, dtype=np.float64),
-                         np.ascontiguousarray(theta_dd, dtype=np.float64), lf, lm, out["_O"])
+    lf = as_input(load_force) if has_lf else dummy
+    lm = as_input(load_moment) if has_lm else dummy
+    over = kernel(th, as_input(theta_d), as_input(theta_dd), lf, lm, out["_O"])
     return None if over else out

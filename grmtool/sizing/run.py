@@ -23,11 +23,12 @@ def _default_runner(fn, total, label):
 
 def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path | None = None,
                out: Path | None = None, force: bool = False, plots: bool = True,
-               angle_unit: str = "rad", space: str = "joints", runner=_default_runner) -> ReportRun:
+               angle_unit: str = "rad", space: str = "joints", runner=_default_runner,
+               engine: str = "auto") -> ReportRun:
     """Size the mechanism's parts over a trajectory (analysed now, and written with the
     report into ``out``) or over an analysis folder ``results`` (the report goes into
     ``out``, or into the analysis folder itself). ``runner(fn, total, label)`` runs the
-    analysis (a progress bar in the CLI)."""
+    analysis (a progress bar in the CLI); ``engine``: see :func:`grmtool.inverse_dynamics`."""
     from ..model.compile import compile_mechanism
     from ..output import check_target, read_analysis
     from ..schema import load_spec
@@ -47,7 +48,7 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     inputs = {"mechanism": str(mechanism)}
     config.check(spec, lines, str(mechanism))     # before a long run, not after it
     if trajectory is not None:
-        res = runner(lambda cb: _analyze(mech, trajectory, angle_unit, space, cb), 0,
+        res = runner(lambda cb: _analyze(mech, trajectory, angle_unit, space, cb, engine), 0,
                      "analysing")
         inputs.update({"trajectory": str(trajectory), "space": space, "angle_unit": angle_unit})
         rep = build_report(spec, res, lines=lines, file=str(mechanism), inputs=inputs)
@@ -64,7 +65,8 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     return ReportRun(rep, target)
 
 
-def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None):
+def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None,
+             engine: str = "auto"):
     """The two-step analysis of a whole trajectory file (CSV or Parquet), read and solved
     chunk by chunk and joined (the sizing needs every sample at once)."""
     from ..analysis import inverse_dynamics
@@ -77,7 +79,8 @@ def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None)
                                 structure_matrix=mech.A):
         parts.append(inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
                                       load_force=traj.load_force, load_moment=traj.load_moment,
-                                      rates_derived=traj.rates_derived))
+                                      rates_derived=traj.rates_derived, engine=engine,
+                                      run_samples=done + traj.t.shape[0]))
         done += parts[-1].samples
         if progress is not None:
             progress(done)

@@ -140,8 +140,9 @@ def run_in_process(plan: SweepPlan, variants: list[Variant] | None = None,
 
 
 def with_engine(ctx: Context, engine: str) -> Context:
-    if engine not in ("auto", "generated", "compiled", "numpy"):
-        raise ValueError(f"unknown engine {engine!r}; use auto, generated, compiled or numpy")
+    from ..dynamics import ENGINES
+    if engine not in ENGINES:
+        raise ValueError(f"unknown engine {engine!r}; use {', '.join(ENGINES[:-1])} or {ENGINES[-1]}")
     return ctx if engine == ctx.engine else replace(ctx, engine=engine)
 
 

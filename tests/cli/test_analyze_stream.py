@@ -13,7 +13,7 @@ import grmtool
 from grmtool.analysis import analyze_file
 from cli_helpers import PAPER, ok
 
-STAGES = {"load", "kinematics", "step 1", "step 2", "write"}
+STAGES = {"load", "compile/cache load", "kinematics", "step 1", "step 2", "write"}
 
 
 def _positions_only(src: Path, dst: Path, rows: int = 700) -> Path:

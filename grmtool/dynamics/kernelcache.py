@@ -1,0 +1,548 @@
+"""The on-disk cache of grmtool's compiled kernels, built so that it cannot break a run.
+
+Every kernel (the generic one of :mod:`.fast`, and each mechanism's generated one of
+:mod:`.generated`) is the Python source of a small module, compiled by numba on its first
+call. An *entry* of the cache is one folder, named by the kernel's key::
+
+    <cache>/<key>/k_<key>.py          the module's source
+    <cache>/<key>/__pycache__/...     numba's index (.nbi) and machine code (.nbc)
+    <cache>/<key>/entry.json          the key's parts, the signatures compiled, and the
+                                      size and SHA-256 of every file above
+
+The key hashes everything that changes the machine code: the source, the generator's
+version, the LLVM options of grmtool's compiles, numba's and llvmlite's versions, the
+CPU's name and features, and Python's version. An entry is used only when entry.json
+names that key and every file matches its size and hash; anything else (a missing,
+truncated, corrupted or foreign file, an interrupted compile) is reported in one warning
+line and the entry is rebuilt; if loading still fails, the kernel is compiled afresh.
+
+Compiles run one at a time in a process (a lock, inside numba's own compiler lock) and
+one at a time per entry across processes (an advisory file lock); entry.json is written
+to a temporary file and renamed into place. During a compile only, and under that lock,
+LLVM's notes on loops are filtered out of file descriptor 2 (everything else written to
+stderr meanwhile is passed on), and grmtool's LLVM options are set, then reset to LLVM's
+defaults. Nothing here imports numba until a kernel is compiled or loaded.
+
+The cache's size is capped (:data:`DEFAULT_MAX_MB`, or ``$GRMTOOL_CACHE_MAX_MB``); when a
+new entry takes it over the cap, the least recently used entries are deleted.
+"""
+from __future__ import annotations
+
+import contextlib
+import hashlib
+import importlib.util
+import json
+import os
+import shutil
+import stat
+import sys
+import tempfile
+import threading
+import time
+from collections import OrderedDict
+from pathlib import Path
+
+# bump when the generators (fast.py's kernel, generated.py's writer) change what they emit
+GENERATOR_VERSION = "3"
+DEFAULT_MAX_MB = 256            # cache size cap (MB); $GRMTOOL_CACHE_MAX_MB overrides it
+LOADED_MAX = 64                 # kernels kept loaded in one process (least recently used go)
+
+# (option, value for grmtool's compiles, LLVM's default)
+_LLVM_OPTIONS_BASE = [
+    # the loops over samples touch many rows of one work array; let LLVM's vectoriser
+    # emit the run-time overlap checks it needs for them (LLVM's default allows 128)
+    ("-vectorize-memory-check-threshold", "4096", "128"),
+]
+# on AVX-512, 8 lanes measured ~25 % faster than LLVM's own choice of 4
+_LLVM_OPTIONS_AVX512 = [("-force-vector-width", "8", "0")]
+
+_LOCK = threading.RLock()        # one compile (or first load) at a time in this process
+_LOADED: OrderedDict[str, "Kernel"] = OrderedDict()
+_FALLBACK: Path | None = None
+_announce_hooks: list = []
+
+
+def have_numba() -> bool:
+    return importlib.util.find_spec("numba") is not None
+
+
+# ---------------------------------------------------------------- where, and the key
+
+def configured_dir() -> Path:
+    """``$GRMTOOL_CACHE_DIR``, else ``$XDG_CACHE_HOME/grmtool/kernels``, else
+    ``~/.cache/grmtool/kernels``."""
+    env = os.environ.get("GRMTOOL_CACHE_DIR")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(base) / "grmtool" / "kernels"
+
+
+def _safe_folder(folder: Path) -> str | None:
+    """Why ``folder`` may not hold the cache (None: it may): it must be a folder of this
+    user, writable by no one else."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True, mode=0o700)
+        st = folder.lstat()
+    except OSError as exc:
+        return f"cannot create it ({exc.strerror or exc})"
+    if not stat.S_ISDIR(st.st_mode):
+        return "it is not a folder"
+    if hasattr(os, "getuid") and st.st_uid != os.getuid():
+        return "it belongs to another user"
+    if st.st_mode & 0o022:
+        return "others may write to it"
+    if not os.access(folder, os.W_OK | os.X_OK):
+        return "it is not writable"
+    return None
+
+
+def cache_dir() -> Path:
+    """The cache folder in use: the configured one when it is safe, else a private
+    temporary folder of this process (made by mkdtemp: mode 0700, this user's)."""
+    global _FALLBACK
+    folder = configured_dir()
+    why = _safe_folder(folder)
+    if why is None:
+        return folder
+    with _LOCK:
+        if _FALLBACK is None or not _FALLBACK.is_dir():
+            _FALLBACK = Path(tempfile.mkdtemp(prefix="grmtool-kernels-"))
+            warn(f"kernel cache {folder} not used ({why}); using {_FALLBACK} for this run")
+    return _FALLBACK
+
+
+def llvm_options() -> list[tuple[str, str, str]]:
+    opts = list(_LLVM_OPTIONS_BASE)
+    if "avx512f" in cpu()[1].split(","):
+        opts += _LLVM_OPTIONS_AVX512
+    return opts
+
+
+_CPU: tuple[str, str] | None = None
+
+
+def cpu() -> tuple[str, str]:
+    """LLVM's name and feature string of this CPU (llvmlite only; numba is not imported)."""
+    global _CPU
+    if _CPU is None:
+        try:
+            import llvmlite.binding as llvm
+            feats = llvm.get_host_cpu_features()
+            on = sorted(k for k, v in feats.items() if v)
+            _CPU = (llvm.get_host_cpu_name(), ",".join(on))
+        except Exception:                       # no llvmlite: no compiled kernel either
+            _CPU = ("unknown", "")
+    return _CPU
+
+
+def _version(dist: str) -> str:
+    try:
+        from importlib.metadata import version
+        return version(dist)
+    except Exception:
+        return "none"
+
+
+def key_parts(source: str) -> dict:
+    name, feats = cpu()
+    return {"source_sha256": hashlib.sha256(source.encode()).hexdigest(),
+            "generator": GENERATOR_VERSION,
+            "llvm_options": [f"{o}={v}" for o, v, _ in llvm_options()],
+            "numba": _version("numba"), "llvmlite": _version("llvmlite"),
+            "cpu": name, "cpu_features_sha256": hashlib.sha256(feats.encode()).hexdigest(),
+            "python": sys.version.split()[0]}
+
+
+def kernel_key(source: str) -> str:
+    return hashlib.sha256(json.dumps(key_parts(source), sort_keys=True).encode()).hexdigest()[:24]
+
+
+# ---------------------------------------------------------------- messages
+
+def warn(text: str) -> None:
+    """One line on stderr."""
+    try:
+        print(f"warning: {text}", file=sys.stderr, flush=True)
+    except Exception:                            # a closed stderr must not break a run
+        pass
+
+
+@contextlib.contextmanager
+def on_compile(hook):
+    """Call ``hook(seconds_estimate)`` (instead of printing the line) when a kernel is
+    about to be compiled, within this block (the CLI's progress display)."""
+    _announce_hooks.append(hook)
+    try:
+        yield
+    finally:
+        _announce_hooks.remove(hook)
+
+
+def _announce(estimate_s: float) -> None:
+    if _announce_hooks:
+        _announce_hooks[-1](estimate_s)
+        return
+    try:
+        print(compile_message(estimate_s), file=sys.stderr, flush=True)
+    except Exception:
+        pass
+
+
+def compile_message(estimate_s: float) -> str:
+    return (f"compiling a kernel for this mechanism, once, about {max(1, round(estimate_s))} s"
+            " (later runs load it from the cache)")
+
+
+# ---------------------------------------------------------------- entries
+
+def _file_record(folder: Path) -> dict[str, list]:
+    rec = {}
+    for p in sorted(folder.rglob("*")):
+        if p.is_file() and p.name != "entry.json" and not p.name.endswith(".tmp"):
+            data = p.read_bytes()
+            rec[p.relative_to(folder).as_posix()] = [len(data), hashlib.sha256(data).hexdigest()]
+    return rec
+
+
+def read_entry(folder: Path, key: str) -> tuple[dict | None, str | None]:
+    """(entry.json, None) when the entry of ``key`` is whole, else (None, what is wrong);
+    (None, None) when there is no entry."""
+    if not folder.exists():
+        return None, None
+    meta_path = folder / "entry.json"
+    try:
+        meta = json.loads(meta_path.read_text())
+    except FileNotFoundError:
+        return None, "no entry.json (an interrupted compile?)"
+    except (OSError, ValueError) as exc:
+        return None, f"entry.json unreadable ({type(exc).__name__})"
+    if not isinstance(meta, dict) or meta.get("key") != key:
+        return None, "entry.json belongs to another kernel"
+    files = meta.get("files")
+    if not isinstance(files, dict) or not files:
+        return None, "entry.json lists no files"
+    for rel, want in files.items():
+        p = folder / rel
+        try:
+            data = p.read_bytes()
+        except OSError:
+            return None, f"{rel} is missing"
+        if [len(data), hashlib.sha256(data).hexdigest()] != want:
+            return None, f"{rel} is damaged (size or checksum)"
+    if not any(r.endswith(".nbc") for r in files):
+        return None, "no machine code"
+    return meta, None
+
+
+def _write_entry(folder: Path, key: str, signatures: list[str], parts: dict) -> None:
+    meta = {"key": key, "parts": parts, "signatures": sorted(set(signatures)),
+            "files": _file_record(folder), "created": time.time()}
+    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
+    with os.fdopen(fd, "w") as fh:
+        json.dump(meta, fh, indent=1)
+    os.replace(tmp, folder / "entry.json")
+
+
+@contextlib.contextmanager
+def _entry_lock(root: Path, key: str):
+    """An advisory lock of one entry across processes (none where fcntl is missing)."""
+    try:
+        import fcntl
+    except ImportError:                          # pragma: no cover - not POSIX
+        yield
+        return
+    fd = os.open(root / f".{key}.lock", os.O_RDWR | os.O_CREAT, 0o600)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)
+
+
+def _remove(path: Path) -> None:
+    shutil.rmtree(path, ignore_errors=True)
+
+
+# ---------------------------------------------------------------- compiling safely
+
+class _StderrFilter:
+    """While active, file descriptor 2 is a pipe whose reader passes everything on to
+    the real stderr except LLVM's notes on loops (``... loop not vectorized ...``)."""
+
+    DROP = (b"loop not vectorized", b"remark: <unknown>:0:0:", b"warning: <unknown>:0:0:")
+
+    def __enter__(self):
+        try:
+            sys.stderr.flush()
+        except Exception:
+            pass
+        self.saved = os.dup(2)
+        r, w = os.pipe()
+        os.dup2(w, 2)
+        os.close(w)
+        self.thread = threading.Thread(target=self._pump, args=(r,), daemon=True)
+        self.thread.start()
+        return self
+
+    def _pump(self, r: int) -> None:
+        buf = b""
+        with os.fdopen(r, "rb", buffering=0) as pipe:
+            while True:
+                chunk = pipe.read(65536)
+                if not chunk:
+                    break
+                buf += chunk
+                buf = self._forward(buf, final=False)
+        self._forward(buf, final=True)
+
+    def _forward(self, buf: bytes, final: bool) -> bytes:
+        *lines, rest = buf.split(b"\n")
+        out = [ln + b"\n" for ln in lines if not any(d in ln for d in self.DROP)]
+        # a partial line goes on at once (a progress bar), unless it may be LLVM's note
+        hold = any(rest.startswith(p) or p.startswith(rest) for p in (b"warning:", b"remark:"))
+        if rest and (final or not hold):
+            if not any(d in rest for d in self.DROP):
+                out.append(rest)
+            rest = b""
+        if out:
+            try:
+                os.write(self.saved, b"".join(out))
+            except OSError:
+                pass
+        return rest
+
+    def __exit__(self, *exc):
+        try:
+            sys.stderr.flush()
+        except Exception:
+            pass
+        os.dup2(self.saved, 2)        # the pipe's last writer closes: the reader ends
+        self.thread.join(timeout=5)
+        os.close(self.saved)
+        return False
+
+
+@contextlib.contextmanager
+def compiling():
+    """The state of one of grmtool's compiles: numba's compiler lock and ours, LLVM's notes
+    filtered from stderr, grmtool's LLVM options; all restored after, whatever happens."""
+    import llvmlite.binding as llvm
+    from numba.core.compiler_lock import global_compiler_lock
+    opts = llvm_options()
+    with _LOCK, global_compiler_lock:
+        with _StderrFilter():
+            try:
+                for o, v, _ in opts:
+                    llvm.set_option("", f"{o}={v}")
+                yield
+            finally:
+                for o, _, default in opts:
+                    llvm.set_option("", f"{o}={default}")
+
+
+class Kernel:
+    """A cached compiled function. Calls with argument types already compiled run it
+    directly; new argument types compile (or load) it under :func:`compiling`."""
+
+    def __init__(self, source: str, name: str, estimate_s: float, key: str):
+        self.source, self.name, self.estimate_s, self.key = source, name, estimate_s, key
+        self.fn = None
+        self.folder: Path | None = None
+        self.ready = False           # compiled at least once; new types raise TypeError
+
+    # the module of the entry, imported (its machine code is loaded on the first call)
+    def _import(self, folder: Path):
+        path = folder / f"k_{self.key}.py"
+        spec = importlib.util.spec_from_file_location(f"grmtool_kernel_{self.key}", path)
+        module = importlib.util.module_from_spec(spec)
+        sys.modules[spec.name] = module       # numba's cached code looks its module up by name
+        spec.loader.exec_module(module)
+        self.fn, self.folder, self.ready = getattr(module, self.name), folder, False
+
+    def _prepare(self, root: Path) -> dict | None:
+        """Import from a whole entry (its entry.json), or from a fresh one (None)."""
+        folder = root / self.key
+        meta, why = read_entry(folder, self.key)
+        if meta is not None:
+            try:
+                if (folder / f"k_{self.key}.py").read_text() == self.source:
+                    self._import(folder)
+                    return meta
+                why = "its source is another kernel's"
+            except Exception as exc:
+                why = f"it does not import ({type(exc).__name__})"
+        if why is not None:
+            warn(f"kernel cache entry {folder} is unusable: {why}; rebuilding it")
+        _remove(folder)
+        folder.mkdir(parents=True, mode=0o700)
+        (folder / f"k_{self.key}.py").write_text(self.source)
+        self._import(folder)
+        return None
+
+    def __call__(self, *args):
+        if self.ready:
+            try:
+                return self.fn(*args)
+            except TypeError as exc:          # new argument types: compile (below)
+                if "No matching definition" not in str(exc):
+                    raise
+        return self._compile_and_call(args)
+
+    def _compile_and_call(self, args):
+        import numba
+        sig = ", ".join(str(numba.typeof(a)) for a in args)
+        root = cache_dir()
+        with _LOCK, _entry_lock(root, self.key):
+            meta = None
+            if self.fn is None:
+                meta = self._prepare(root)
+            else:
+                meta, _ = read_entry(self.folder, self.key)
+            known = meta is not None and sig in meta.get("signatures", [])
+            if not known:
+                _announce(self.estimate_s)
+            try:
+                result = self._first_call(args)
+            except Exception as exc:
+                if not known:
+                    raise
+                # machine code that passed its checksum and still fails to load
+                warn(f"kernel cache entry {self.folder} failed to load"
+                     f" ({type(exc).__name__}); compiling the kernel afresh")
+                _remove(self.folder)
+                self.fn = None
+                self._prepare(root)
+                meta = None
+                _announce(self.estimate_s)
+                result = self._first_call(args)
+            sigs = list(meta.get("signatures", [])) if meta else []
+            if not known:
+                try:
+                    _write_entry(self.folder, self.key, sigs + [sig], key_parts(self.source))
+                except OSError as exc:
+                    warn(f"kernel cache entry {self.folder} not saved ({exc.strerror or exc})")
+            else:
+                _touch(self.folder)
+        if not known:
+            evict(keep=self.key)
+        return result
+
+    def _first_call(self, args):
+        with compiling():
+            self.fn.disable_compile(False)
+            try:
+                return self.fn(*args)
+            finally:
+                if self.fn.signatures:
+                    self.fn.disable_compile()
+                    self.ready = True
+
+
+def _touch(folder: Path) -> None:
+    with contextlib.suppress(OSError):
+        os.utime(folder / "entry.json")
+
+
+def load(source: str, name: str = "kernel", estimate_s: float = 5.0) -> Kernel:
+    """The kernel ``name`` of the module ``source`` (compiled or loaded on its first call)."""
+    key = kernel_key(source)
+    with _LOCK:
+        k = _LOADED.get(key)
+        if k is not None:
+            _LOADED.move_to_end(key)
+            return k
+        k = Kernel(source, name, estimate_s, key)
+        _LOADED[key] = k
+        while len(_LOADED) > LOADED_MAX:        # forget the least recently used one
+            old, _ = _LOADED.popitem(last=False)
+            sys.modules.pop(f"grmtool_kernel_{old}", None)
+    return k
+
+
+def is_cached(source: str) -> bool:
+    """Whether the kernel of ``source`` is loaded here or whole in the cache (then using
+    it costs no compile). Imports no numba."""
+    if not have_numba():
+        return False
+    root = configured_dir()
+    if not _LOADED and not (root.is_dir() and any(root.iterdir())):
+        return False                   # (an empty cache: no need to ask llvmlite the CPU)
+    key = kernel_key(source)
+    k = _LOADED.get(key)
+    if k is not None and k.ready:
+        return True
+    meta, _ = read_entry(root / key, key)
+    return meta is not None
+
+
+# ---------------------------------------------------------------- size, info, clear
+
+def max_bytes() -> int:
+    try:
+        mb = float(os.environ.get("GRMTOOL_CACHE_MAX_MB", DEFAULT_MAX_MB))
+    except ValueError:
+        mb = DEFAULT_MAX_MB
+    return int(mb * 1024 * 1024)
+
+
+def entries(root: Path | None = None) -> list[dict]:
+    """The cache's entries: folder, bytes, last use (s since the epoch), whole or not."""
+    root = configured_dir() if root is None else root
+    out = []
+    if not root.is_dir():
+        return out
+    for d in root.iterdir():
+        if not d.is_dir() or d.name.startswith("."):
+            continue
+        size = sum(p.stat().st_size for p in d.rglob("*") if p.is_file())
+        meta, why = read_entry(d, d.name)
+        try:
+            used = (d / "entry.json").stat().st_mtime
+        except OSError:
+            used = d.stat().st_mtime
+        out.append({"folder": d, "bytes": size, "last_used": used, "ok": meta is not None,
+                    "problem": why})
+    return sorted(out, key=lambda e: e["last_used"])
+
+
+def evict(keep: str | None = None, limit: int | None = None) -> list[Path]:
+    """Delete least recently used entries until the cache is within ``limit`` bytes."""
+    root = cache_dir()
+    limit = max_bytes() if limit is None else limit
+    es = entries(root)
+    total = sum(e["bytes"] for e in es)
+    gone = []
+    for e in es:
+        if total <= limit:
+            break
+        if e["folder"].name == keep:
+            continue
+        _remove(e["folder"])
+        total -= e["bytes"]
+        gone.append(e["folder"])
+    return gone
+
+
+def info() -> dict:
+    root = configured_dir()
+    es = entries(root)
+    return {"folder": str(root), "entries": len(es), "bytes": sum(e["bytes"] for e in es),
+            "damaged": sum(not e["ok"] for e in es), "max_bytes": max_bytes()}
+
+
+def clear() -> int:
+    """Delete every entry (and stale lock files); returns how many entries went."""
+    root = configured_dir()
+    n = 0
+    if root.is_dir():
+        for d in root.iterdir():
+            if d.is_dir() and not d.name.startswith("."):
+                _remove(d)
+                n += 1
+            elif d.name.startswith(".") and d.name.endswith(".lock"):
+                with contextlib.suppress(OSError):
+                    d.unlink()
+    with _LOCK:
+        _LOADED.clear()
+    return n
