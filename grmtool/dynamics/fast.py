@@ -524,7 +524,10 @@ GENERIC_COMPILE_S = 20.0     # about, on this 2-core machine (measured 21 s unde
 def generic_kernel():
     """The generic kernel (compiled on its first call, or loaded from the cache)."""
     from . import kernelcache
-    return kernelcache.load(generic_source(), "_kernel", GENERIC_COMPILE_S)
+    # the outputs motor_torque ... joint_moment (arguments 42-48) are (N, k) views whose
+    # layout (C, F or strided) depends on k: one machine code takes them all
+    return kernelcache.load(generic_source(), "_kernel", GENERIC_COMPILE_S,
+                            any_layout=tuple(range(42, 49)))
 
 
 def as_input(a) -> np.ndarray:
@@ -583,7 +586,7 @@ def two_step_fast(mech, theta, theta_d, theta_dd, load_force=None, load_moment=N
     theta = np.ascontiguousarray(theta, dtype=np.float64)
     N = theta.shape[0]
     J, m, na = mech.n_joints, mech.gears.count, mech.n_actuators
-    ang = theta.T + fm.theta_offset[1:fm.n + 1, None]          # (n, N)
+    ang = as_input(theta.T) + fm.theta_offset[1:fm.n + 1, None]   # (n, N), C-contiguous
     cos_t, sin_t = np.cos(ang), np.sin(ang)
     # outputs are laid out column by column (each column contiguous over the samples) and
     # returned as (N, ...) views: the kernel writes them with unit stride and the tables

@@ -345,8 +345,12 @@ class Kernel:
     """A cached compiled function. Calls with argument types already compiled run it
     directly; new argument types compile (or load) it under :func:`compiling`."""
 
-    def __init__(self, source: str, name: str, estimate_s: float, key: str):
+    def __init__(self, source: str, name: str, estimate_s: float, key: str,
+                 any_layout: tuple[int, ...] = ()):
         self.source, self.name, self.estimate_s, self.key = source, name, estimate_s, key
+        # arguments compiled for arrays of any layout (one machine code for C, F and
+        # strided views: e.g. an output (N, 1) is C-contiguous, an output (N, 3) is not)
+        self.any_layout = any_layout
         self.fn = None
         self.folder: Path | None = None
         self.ready = False           # compiled at least once; new types raise TypeError
@@ -391,7 +395,11 @@ class Kernel:
 
     def _compile_and_call(self, args):
         import numba
-        sig = ", ".join(str(numba.typeof(a)) for a in args)
+        types = [numba.typeof(a) for a in args]
+        for i in self.any_layout:
+            if isinstance(types[i], numba.types.Array):
+                types[i] = types[i].copy(layout="A")
+        sig = ", ".join(map(str, types))
         root = cache_dir()
         with _LOCK, _entry_lock(root, self.key):
             meta = None
@@ -403,7 +411,7 @@ class Kernel:
             if not known:
                 _announce(self.estimate_s)
             try:
-                result = self._first_call(args)
+                result = self._first_call(args, types)
             except Exception as exc:
                 if not known:
                     raise
@@ -413,9 +421,9 @@ class Kernel:
                 _remove(self.folder)
                 self.fn = None
                 self._prepare(root)
-                meta = None
+                meta, known = None, False
                 _announce(self.estimate_s)
-                result = self._first_call(args)
+                result = self._first_call(args, types)
             sigs = list(meta.get("signatures", [])) if meta else []
             if not known:
                 try:
@@ -428,10 +436,14 @@ class Kernel:
             evict(keep=self.key)
         return result
 
-    def _first_call(self, args):
+    def _first_call(self, args, types):
         with compiling():
             self.fn.disable_compile(False)
             try:
+                if self.any_layout:
+                    self.fn.compile(tuple(types))     # (or load it from the cache)
+                    self.fn.disable_compile()         # the call converts C/F to any layout
+                    return self.fn(*args)
                 return self.fn(*args)
             finally:
                 if self.fn.signatures:
@@ -444,15 +456,17 @@ def _touch(folder: Path) -> None:
         os.utime(folder / "entry.json")
 
 
-def load(source: str, name: str = "kernel", estimate_s: float = 5.0) -> Kernel:
-    """The kernel ``name`` of the module ``source`` (compiled or loaded on its first call)."""
+def load(source: str, name: str = "kernel", estimate_s: float = 5.0,
+         any_layout: tuple[int, ...] = ()) -> Kernel:
+    """The kernel ``name`` of the module ``source`` (compiled or loaded on its first call;
+    ``any_layout``: see :class:`Kernel`)."""
     key = kernel_key(source)
     with _LOCK:
         k = _LOADED.get(key)
         if k is not None:
             _LOADED.move_to_end(key)
             return k
-        k = Kernel(source, name, estimate_s, key)
+        k = Kernel(source, name, estimate_s, key, any_layout)
         _LOADED[key] = k
         while len(_LOADED) > LOADED_MAX:        # forget the least recently used one
             old, _ = _LOADED.popitem(last=False)

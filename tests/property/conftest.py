@@ -1,13 +1,14 @@
 """Hypothesis settings of the property suite, and its summary line.
 
-Profiles (pick with ``GRM_PROPERTY_PROFILE``; default ``grm-ci``):
+Profiles (follow ``HYPOTHESIS_PROFILE``, see tests/conftest.py: ``ci`` -> ``grm-ci``,
+``thorough`` -> ``grm-thorough``; ``GRM_PROPERTY_PROFILE`` picks one directly):
 
-* ``grm-ci``: the per-test example counts below (~260 examples in all, well under three
-  minutes on two cores), no deadline (a case loads, compiles and runs several analyses).
-* ``grm-thorough``: ten times as many, for a local hunt.
-
-Failing examples are saved in ``<repo>/.hypothesis/examples`` (git-ignored) and replayed
-first on the next run on that machine.
+* ``grm-ci``: the per-test example counts below (~260 examples in all), derandomized (the
+  same examples on every run), no deadline (a case loads, compiles and runs several
+  analyses).
+* ``grm-thorough``: ten times as many, at random, for a local hunt; failing examples are
+  saved in ``<repo>/.hypothesis/examples`` (git-ignored) and replayed first on the next
+  run on that machine.
 """
 from __future__ import annotations
 
@@ -26,9 +27,11 @@ DATABASE = DirectoryBasedExampleDatabase(str(REPO / ".hypothesis" / "examples"))
 _common = dict(deadline=None, database=DATABASE, print_blob=True,
                suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much,
                                       HealthCheck.data_too_large])
-settings.register_profile("grm-ci", max_examples=40, **_common)
+settings.register_profile("grm-ci", max_examples=40, derandomize=True,
+                          **dict(_common, database=None))
 settings.register_profile("grm-thorough", max_examples=400, **_common)
-PROFILE_NAME = os.environ.get("GRM_PROPERTY_PROFILE", "grm-ci")
+PROFILE_NAME = os.environ.get("GRM_PROPERTY_PROFILE") or {
+    "thorough": "grm-thorough"}.get(os.environ.get("HYPOTHESIS_PROFILE", "ci"), "grm-ci")
 SCALE = {"grm-ci": 1, "grm-thorough": 10}[PROFILE_NAME]   # each test's count is multiplied
 
 

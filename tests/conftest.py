@@ -1,0 +1,50 @@
+"""Suite-wide settings: a temporary kernel cache for the whole session, and the hypothesis
+profiles.
+
+* Every test (and every subprocess it starts: they inherit the environment) compiles and
+  loads kernels in one temporary folder made for this session, never in the user's
+  ``~/.cache``; it is deleted at the end. ``GRMTOOL_TEST_CACHE_DIR=DIR`` keeps it in DIR
+  instead, across sessions (a developer's faster reruns; CI does not set it).
+* Hypothesis profiles (``HYPOTHESIS_PROFILE``): ``ci`` (default) is derandomized, so
+  that a run tests the same examples every time; ``thorough`` searches at random, with
+  the property suite's ten-fold example counts (see tests/property/conftest.py).
+* Markers: ``property`` (tests/property, random mechanisms) and ``slow`` (a test that
+  compiles kernels or starts processes); the fast developer command is
+  ``python -m pytest -m "not slow and not property"``.
+"""
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+_KEEP = os.environ.get("GRMTOOL_TEST_CACHE_DIR")
+KERNEL_CACHE = Path(_KEEP) if _KEEP else Path(tempfile.mkdtemp(prefix="grmtool-test-kernels-"))
+os.environ["GRMTOOL_CACHE_DIR"] = str(KERNEL_CACHE)
+os.environ.setdefault("HYPOTHESIS_PROFILE", "ci")
+
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True,
+                          database=None)
+settings.register_profile("thorough", derandomize=False, deadline=None, print_blob=True)
+settings.load_profile(os.environ["HYPOTHESIS_PROFILE"])
+
+_HERE = Path(__file__).resolve().parent
+
+
+def pytest_collection_modifyitems(config, items):
+    import pytest
+    for item in items:
+        try:
+            rel = Path(str(item.fspath)).resolve().relative_to(_HERE)
+        except ValueError:
+            continue
+        if rel.parts and rel.parts[0] == "property":
+            item.add_marker(pytest.mark.property)
+
+
+def pytest_sessionfinish(session, exitstatus):
+    if not _KEEP:
+        shutil.rmtree(KERNEL_CACHE, ignore_errors=True)
