@@ -59,6 +59,9 @@ def sweep(
                          " process), generated (a kernel generated and compiled for each"
                          " variant, seconds each: for long trajectories only) or numpy (no"
                          " compile time; slower per variant).")] = Engine.auto,
+    max_variants: Annotated[int, typer.Option(
+        "--max-variants", metavar="N", help="Refuse a sweep of more variants than this (a typo"
+                                            " in a range's num would ask for billions).")] = 1_000_000,
 ):
     """Run a design sweep: every variant of a mechanism over the same trajectories, on a
     Dask cluster; write one table row per variant, a Pareto picture, and print the best."""
@@ -70,7 +73,7 @@ def sweep(
         raise SweepError("--workers sizes the local cluster; a cluster at --scheduler has the"
                          " workers its owner started", key="--workers")
     con = _console()
-    plan = plan_sweep(sweep_file)
+    plan = plan_sweep(sweep_file, max_variants=max_variants)
     view = choose_view(plan, x=x, y=y, objective=objective, maximize=maximize, top=top)
     n_traj = len(plan.context.trajectories)
     con.print(f"{plan.spec.name or sweep_file.stem}: {plan.n} variants"

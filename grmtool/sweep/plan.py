@@ -111,12 +111,22 @@ def check_expression(text: str, known, *, file: str, key: str, line: int | None)
     return expr
 
 
-def plan_sweep(path: str | Path) -> SweepPlan:
+def plan_sweep(path: str | Path, max_variants: int | None = None) -> SweepPlan:
     """Read a sweep file and everything it names; raises :class:`GrmError` subclasses
-    (the sweep file's, the base mechanism's or a trajectory's error)."""
+    (the sweep file's, the base mechanism's or a trajectory's error). A sweep of more
+    than ``max_variants`` (default :data:`~grmtool.sweep.variants.MAX_VARIANTS`) variants
+    is refused at once, before any is generated."""
+    from .variants import MAX_VARIANTS, variant_count
     path = Path(path)
     spec, lines = load_sweep_spec(path)
     file = str(path)
+    limit = MAX_VARIANTS if max_variants is None else max_variants
+    count = variant_count(spec)
+    if count > limit:
+        raise SweepError(f"the sweep has {count:,} variants, more than the limit of {limit:,};"
+                         " check the ranges' num and samples.n (a typo?), or raise the limit"
+                         " with --max-variants", file=file, key="samples",
+                         line=lines.line_of(("samples",)))
     folder = path.parent
     mech_path = folder / spec.mechanism
     mech_file = str(mech_path)

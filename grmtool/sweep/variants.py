@@ -198,6 +198,24 @@ def latin_hypercube(n: int, d: int, rng: np.random.Generator) -> np.ndarray:
     return u
 
 
+# a sweep with more variants than this is refused before any is generated (a typo such
+# as ``num: 100000`` on two parameters would otherwise ask for 1e10); the CLI's
+# --max-variants raises it
+MAX_VARIANTS = 1_000_000
+
+
+def variant_count(spec: SweepSpec) -> int:
+    """How many variants the sweep has, counted without generating them."""
+    s = spec.samples
+    if s.method != "grid":
+        return int(s.n)
+    count = 1
+    for p in spec.parameters:
+        if p.expr is None:
+            count *= len(p.values) if p.values is not None else int(p.range.num)
+    return count
+
+
 def generate(spec: SweepSpec, base: dict, paths: dict[str, tuple]) -> list[Variant]:
     """Every variant of the sweep, in id order."""
     sampled = [p for p in spec.parameters if p.expr is None]

@@ -112,27 +112,36 @@ def test_preallocated_outputs_are_overwritten():
 
 
 def test_auto_takes_the_generated_kernel_for_long_runs_or_once_compiled(tmp_path, monkeypatch):
-    monkeypatch.setenv("GRMTOOL_CACHE_DIR", str(tmp_path / "kernels"))
+    from grmtool.analysis import pick_engine
+    from grmtool.dynamics import kernelcache
     mech = grmtool.load_mechanism(ROOT / "mechanisms" / "ring-1dof.yaml")
     assert compiled_kernel(mech, 10, engine="compiled") == "generic"
     assert compiled_kernel(mech, 10, engine="generated") == "generated"
-    assert compiled_kernel(mech, GENERATED_MIN_SAMPLES) == "generated"
-    # a new cache folder holds no kernel of this mechanism ...
-    generated._LOADED.clear()
-    assert compiled_kernel(mech, 10) == "generic"
+    assert pick_engine(mech, GENERATED_MIN_SAMPLES) == "generated"
+    session_cache = kernelcache.configured_dir()
+    # a new cache folder holds no kernel of this mechanism: the reference runs ...
+    monkeypatch.setenv("GRMTOOL_CACHE_DIR", str(tmp_path / "kernels"))
+    kernelcache._LOADED.clear()
+    assert pick_engine(mech, 10) == "numpy"
+    # ... until one has been compiled (here, in the session's cache): then it is taken
+    # for any length, but only for its own variant (loads or not)
+    monkeypatch.setenv("GRMTOOL_CACHE_DIR", str(session_cache))
     q, qd, qdd, *_ = _motion(mech, 10, loads=False)
     generated.two_step_generated(mech, q, qd, qdd)
-    # ... until one has been generated (and compiled): then it is taken for any length
-    assert sorted(p.suffix for p in (tmp_path / "kernels").iterdir() if p.is_file()) == [".py"]
-    assert compiled_kernel(mech, 10) == "generated"
-    assert compiled_kernel(mech, 10, has_load_force=True) == "generic"
+    kernelcache._LOADED.clear()
+    assert pick_engine(mech, 10) == "generated"
+    assert pick_engine(mech, 10, has_load_force=True) == "numpy"
 
 
 def test_an_unwritable_cache_falls_back_to_a_temporary_folder(tmp_path, monkeypatch):
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
+    from grmtool.dynamics import kernelcache
+    # (the private temporary folder of this process: here the session's, whose kernels
+    # the tests above compiled, so that this test compiles none)
+    monkeypatch.setattr(kernelcache, "_FALLBACK", kernelcache.configured_dir())
     monkeypatch.setenv("GRMTOOL_CACHE_DIR", str(blocker / "kernels"))
-    generated._LOADED.clear()
+    kernelcache._LOADED.clear()
     mech = grmtool.load_mechanism(ROOT / "mechanisms" / "spur-1dof.yaml")
     q, qd, qdd, *_ = _motion(mech, 5, loads=False)
     out = generated.two_step_generated(mech, q, qd, qdd)
