@@ -18,7 +18,8 @@ ROOT = Path(__file__).resolve().parents[2]
 MECHS = sorted(p for p in (ROOT / "mechanisms").glob("*.yaml") if not p.name.endswith("-sweep.yaml"))
 FIELDS = ("motor_torque", "motor_speed", "motor_power", "tangential", "radial", "axial")
 
-pytestmark = pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+pytestmark = [pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed"),
+              pytest.mark.slow]       # compiles kernels
 
 
 def _arrays(r):

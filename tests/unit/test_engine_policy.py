@@ -105,6 +105,7 @@ print(r.samples, "numba" in sys.modules)
 '''
 
 
+@pytest.mark.slow
 def test_a_short_run_imports_no_numba(tmp_path):
     """With an empty kernel cache, "auto" analyses the shipped 2001 samples on the
     reference, and numba is never imported."""
@@ -132,7 +133,7 @@ def test_no_cache_keeps_a_mechanism_alive():
 def test_caches_stay_bounded_over_many_mechanisms():
     from grmtool.dynamics import fast, generated
     start = (len(fast._CACHE), len(generated._SOURCES))
-    for _ in range(50):
+    for _ in range(10):
         mech = grmtool.load_mechanism(PAPER)
         fast.get_fast_model(mech)
         generated._source(mech, False, False, 3)

@@ -23,7 +23,8 @@ MECHS = sorted(p for p in (ROOT / "mechanisms").glob("*.yaml") if not p.name.end
 KEYS = ("motor_torque", "motor_speed", "tangential", "radial", "axial", "joint_force",
         "joint_moment", "kinetic_energy", "potential_energy", "power_residual")
 
-pytestmark = pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+pytestmark = [pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed"),
+              pytest.mark.slow]       # compiles kernels
 
 
 def _motion(mech, N, seed=7, loads=True):

@@ -23,7 +23,8 @@ import pytest
 from grmtool.dynamics import kernelcache as kc
 from grmtool.dynamics.fast import HAVE_NUMBA
 
-pytestmark = pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+pytestmark = [pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed"),
+              pytest.mark.slow]       # compiles kernels
 ROOT = Path(__file__).resolve().parents[2]
 
 TINY = '''import numba
@@ -204,7 +205,6 @@ print("ok" if np.array_equal(out, 2.0 * x + 3.0) else "WRONG")
 '''
 
 
-@pytest.mark.slow
 def test_two_processes_compiling_one_kernel_both_succeed(cache):
     env = dict(os.environ, GRMTOOL_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT))
     procs = [subprocess.Popen([sys.executable, "-c", CONCURRENT, tiny(3.0)], env=env,
@@ -295,7 +295,6 @@ print(user.inspect_asm(user.signatures[0]))
 '''
 
 
-@pytest.mark.slow
 def test_a_user_numba_function_gets_llvm_defaults_after_grmtool(cache):
     env = dict(os.environ, GRMTOOL_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT),
                NUMBA_DISABLE_JIT="0")
