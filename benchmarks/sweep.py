@@ -3,6 +3,11 @@ against running the same variants one by one in this process.
 
     python benchmarks/sweep.py [mechanisms/paper-3dof-sweep.yaml] [--n 1000] [--workers N]
                                [--engine auto|generated|compiled|numpy] [--batch-sizes auto,1]
+    python benchmarks/sweep.py --n 10000 --rss --rows 20 --engine compiled   # memory only
+
+``--rss``: run the variants in this process only and print the resident memory every
+tenth of them (a sweep worker's memory must stay flat: no cache may keep a variant's
+Mechanism alive); ``--rows R`` cuts the trajectories to their first R samples.
 
 ``--n N`` replaces the file's samples by N random draws (seeded) of its parameters, for
 a sweep long enough to time.
@@ -46,6 +51,8 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=None, help="default: one per CPU")
     ap.add_argument("--engine", default="auto", choices=["auto", "generated", "compiled", "numpy"])
     ap.add_argument("--n", type=int, default=None, help="N random variants instead")
+    ap.add_argument("--rss", action="store_true", help="in-process memory over the variants only")
+    ap.add_argument("--rows", type=int, default=None, help="cut the trajectories to R samples")
     ap.add_argument("--batch-sizes", default="auto",
                     help="comma-separated variants per task, 'auto' = the default")
     args = ap.parse_args()
@@ -57,14 +64,23 @@ def main() -> None:
 
     sweep = Path(args.sweep)
     tmpdir = tempfile.TemporaryDirectory()
-    if args.n:
+    if args.n or args.rows:
         import yaml
 
         from grmtool.schema.yamlio import load_yaml
         data, _ = load_yaml(sweep)
-        data["samples"] = {"method": "random", "n": args.n, "seed": 1}
+        if args.n:
+            data["samples"] = {"method": "random", "n": args.n, "seed": 1}
         data["mechanism"] = str((sweep.parent / data["mechanism"]).resolve())
         data["trajectories"] = [str((sweep.parent / t).resolve()) for t in data["trajectories"]]
+        if args.rows:
+            cut = []
+            for i, t in enumerate(data["trajectories"]):
+                lines = Path(t).read_text().splitlines()[: args.rows + 1]
+                short = Path(tmpdir.name) / f"traj{i}.csv"
+                short.write_text("\n".join(lines) + "\n")
+                cut.append(str(short))
+            data["trajectories"] = cut
         sweep = Path(tmpdir.name) / sweep.name
         sweep.write_text(yaml.safe_dump(data, sort_keys=False))
     plan = plan_sweep(sweep)
@@ -75,6 +91,9 @@ def main() -> None:
     print(f"{args.sweep}{f' (random, n={args.n})' if args.n else ''}: {n} variants x {samples} samples, engine {args.engine},"
           f" {workers} workers")
 
+    if args.rss:
+        _rss_over_variants(ctx, plan.variants)
+        return
     tic = time.perf_counter()
     evaluate_variant(ctx, plan.variants[0])
     warm_in = time.perf_counter() - tic
@@ -119,6 +138,28 @@ def main() -> None:
     finally:
         client.close()
         cluster.close()
+
+
+def _rss_mb() -> float:
+    import os
+    with open("/proc/self/statm") as fh:
+        return int(fh.read().split()[1]) * os.sysconf("SC_PAGE_SIZE") / 2**20
+
+
+def _rss_over_variants(ctx, variants) -> None:
+    import gc
+    from grmtool.sweep.run import evaluate_variant
+    evaluate_variant(ctx, variants[0])              # (a compiled engine's JIT, imports)
+    gc.collect()
+    first = _rss_mb()
+    step = max(1, len(variants) // 10)
+    tic = time.perf_counter()
+    print(f"{'variants':>9} {'RSS (MB)':>9} {'growth (MB)':>12}")
+    for i, v in enumerate(variants, 1):
+        evaluate_variant(ctx, v)
+        if i % step == 0 or i == len(variants):
+            print(f"{i:>9} {_rss_mb():>9.1f} {_rss_mb() - first:>12.1f}", flush=True)
+    print(f"{len(variants)} variants in {time.perf_counter() - tic:.1f} s")
 
 
 if __name__ == "__main__":

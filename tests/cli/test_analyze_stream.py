@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pyarrow.parquet as pq
+import pytest
 
 import grmtool
 from grmtool.analysis import analyze_file
@@ -62,9 +63,12 @@ def test_parquet_tables_hold_the_csv_numbers(tmp_path, paper_traj):
     assert json.loads((tmp_path / "p" / "summary.json").read_text())["format"] == "parquet"
 
 
-def test_profile_reports_every_stage(tmp_path, paper_traj):
-    r = ok("analyze", PAPER, paper_traj, "--out", tmp_path / "o", "--no-plots", "--profile")
+@pytest.mark.parametrize("engine", ["numpy", pytest.param("generated", marks=pytest.mark.slow)])
+def test_profile_reports_every_stage(tmp_path, paper_traj, engine):
+    r = ok("analyze", PAPER, paper_traj, "--out", tmp_path / "o", "--no-plots", "--profile",
+           "--engine", engine)
     for stage in STAGES:
         assert stage in r.stdout
     prof = json.loads((tmp_path / "o" / "summary.json").read_text())["profile"]
     assert set(prof) == STAGES and all(v >= 0 for v in prof.values())
+    assert (prof["compile/cache load"] > 0) == (engine != "numpy")

@@ -10,19 +10,21 @@ from typer.core import TyperOption  # typer 0.29 vendors click: not click.Option
 from cli_helpers import ROOT, ok, run
 from grmtool.cli.app import app
 
-COMMANDS = ["graph", "schema", "analyze", "trajectory", "sweep", "report"]
+COMMANDS = ["graph", "schema", "analyze", "trajectory", "sweep", "report", "cache"]
 # the options each command documents (besides --help)
 OPTIONS = {
     "graph": ["--json", "--png"],
     "schema": [],
     "analyze": ["--out", "--method", "--verify", "--no-plots", "--angle-unit", "--space",
-                "--force", "--format", "--profile"],
+                "--force", "--format", "--profile", "--engine"],
     "trajectory": ["--out", "--end", "--start", "--duration", "--rate", "--profile",
                    "--angle-unit"],
-    "report": ["--results", "--out", "--no-plots", "--angle-unit", "--space", "--force"],
+    "report": ["--results", "--out", "--no-plots", "--angle-unit", "--space", "--force",
+               "--engine"],
+    "cache": [],
     "sweep": ["--out", "--scheduler", "--workers", "--batch-size", "--format", "--resume",
               "--force", "--x", "--y", "--objective", "--maximize", "--top", "--no-plot",
-              "--engine"],
+              "--engine", "--max-variants"],
 }
 DOCS = ROOT / "docs" / "cli.md"
 
