@@ -4,10 +4,12 @@ test_hostile_inputs.py and the loader rules, and the mechanism warnings
 from __future__ import annotations
 
 import gen_errors_doc as gen
+import pytest
 
 REGENERATE = "run: python tests/hardening/gen_errors_doc.py --write"
 
 
+@pytest.mark.slow
 def test_errors_doc_holds_every_current_message():
     doc = gen.DOC.read_text(encoding="utf-8")
     entries = gen.collect()

@@ -651,6 +651,7 @@ def test_hostile_input(tmp_path, case: Case, command: str):
         assert part in line, f"{part!r} not in {line!r}"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", [c for c in CASES if c.script], ids=lambda c: c.id)
 def test_hostile_input_console_script(tmp_path, case: Case):
     """The same through the installed console script: stdout empty too."""
@@ -725,6 +726,7 @@ def heavy_results(tmp_path_factory):
     return results
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(sys.platform == "win32", reason="resource.getrusage is POSIX")
 @pytest.mark.parametrize("case_id", HEAVY)
 def test_fails_fast_with_bounded_memory(heavy_results, case_id):

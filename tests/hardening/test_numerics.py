@@ -20,7 +20,8 @@ from hardening_helpers import IDLER, MECH_DIR, PAPER, SPUR, run
 
 PHI = np.deg2rad(20.0)
 G = 9.81
-ENGINES = [("two-step", "compiled"), ("two-step", "numpy"), ("simultaneous", "auto")]
+ENGINES = [pytest.param("two-step", "compiled", marks=pytest.mark.slow),   # (compiles)
+           ("two-step", "numpy"), ("simultaneous", "auto")]
 ENGINE_IDS = ["two-step-compiled", "two-step-numpy", "simultaneous"]
 
 

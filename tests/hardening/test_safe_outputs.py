@@ -214,6 +214,7 @@ def _wait_for_partial_table(parent: Path, proc: subprocess.Popen, timeout: float
     pytest.fail("no staged table appeared")
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(sys.platform == "win32", reason="SIGKILL is POSIX")
 def test_sigkill_mid_run_keeps_old_results(tmp_path, old_results):
     """`grmtool analyze --force` on a 3e5-sample trajectory, killed with SIGKILL while it

@@ -153,6 +153,7 @@ def test_help_does_not_import_dask():
     assert r.returncode == 0, r.stdout + r.stderr
 
 
+@pytest.mark.slow
 def test_default_local_cluster(sweep_file, tmp_path):
     """Without --workers 0: a LocalCluster of worker processes, started and closed by
     the command."""

@@ -17,6 +17,7 @@ from grmtool.sweep.run import with_engine
 from sweep_helpers import N_VARIANTS, comparable, fail_at, kill_once, write_sweep
 
 ENGINE = "numpy"
+pytestmark = pytest.mark.slow        # a local Dask cluster per module
 
 
 @pytest.fixture(scope="module")

@@ -223,6 +223,7 @@ def test_sweep_error_names_file_key_line(tmp_path):
     assert "unknown key 'vals'" in str(e.value)
 
 
+@pytest.mark.slow
 def test_every_engine_gives_the_same_row(tmp_path):
     """``--engine auto|generated|compiled|numpy``: one variant, the same metrics (auto is
     the generic compiled kernel in a sweep; generated compiles this variant's kernel)."""
