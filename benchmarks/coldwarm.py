@@ -32,18 +32,23 @@ def console_script() -> str:
     return str(exe) if exe.exists() else "grmtool"
 
 
-def run(traj: Path, out: Path, cache: Path, plots: bool, engine: str) -> tuple[float, bool]:
+def run(traj: Path, out: Path, cache: Path, plots: bool, engine: str) -> tuple[float, float, bool]:
+    """(wall time, CPU time of the child, whether it compiled)."""
+    import resource
     cmd = [console_script(), "analyze", str(MECH), str(traj), "--out", str(out), "--force",
            "--engine", engine]
     if not plots:
         cmd.append("--no-plots")
     env = dict(__import__("os").environ, GRMTOOL_CACHE_DIR=str(cache))
+    ru = resource.getrusage(resource.RUSAGE_CHILDREN)
     tic = time.perf_counter()
     p = subprocess.run(cmd, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - tic
+    ru2 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = ru2.ru_utime + ru2.ru_stime - ru.ru_utime - ru.ru_stime
     if p.returncode != 0:
         raise SystemExit(f"analyze failed ({p.returncode}): {p.stderr.strip()}")
-    return wall, "compiling a kernel" in p.stderr
+    return wall, cpu, "compiling a kernel" in p.stderr
 
 
 def main() -> None:
@@ -55,8 +60,9 @@ def main() -> None:
     args = ap.parse_args()
     print(f"grmtool analyze {MECH.name}, engine {args.engine},"
           f" {'with' if args.plots else 'without'} plots; wall time of the whole command")
-    print(f"{'samples':>9} {'cold (s)':>9} {'compiled':>8} {'warm (s)':>9} {'compiled':>8}"
-          f" {'warm samples/s':>15}")
+    print("(wall time moves with the machine's load; the CPU time of the process much less)")
+    print(f"{'samples':>9} {'cold wall':>9} {'cold CPU':>9} {'compiled':>8} {'warm wall':>9}"
+          f" {'warm CPU':>9} {'compiled':>8} {'warm samples/s':>15}")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         from grmtool.trajectory.stream import iter_trajectory  # noqa: F401 (warms imports)
@@ -67,10 +73,11 @@ def main() -> None:
                 traj, samples = tmp / f"traj-{n}.parquet", n
                 make_trajectory(traj, n, "parquet", ["waist", "shoulder", "elbow"])
             cache = tmp / f"cache-{n}"
-            cold, c1 = run(traj, tmp / f"out-{n}", cache, args.plots, args.engine)
-            warm, c2 = run(traj, tmp / f"out-{n}", cache, args.plots, args.engine)
-            print(f"{samples:>9} {cold:>9.2f} {'yes' if c1 else 'no':>8} {warm:>9.2f}"
-                  f" {'yes' if c2 else 'no':>8} {samples / warm:>15,.0f}", flush=True)
+            cold, cpu1, c1 = run(traj, tmp / f"out-{n}", cache, args.plots, args.engine)
+            warm, cpu2, c2 = run(traj, tmp / f"out-{n}", cache, args.plots, args.engine)
+            print(f"{samples:>9} {cold:>8.2f}s {cpu1:>8.2f}s {'yes' if c1 else 'no':>8}"
+                  f" {warm:>8.2f}s {cpu2:>8.2f}s {'yes' if c2 else 'no':>8}"
+                  f" {samples / warm:>15,.0f}", flush=True)
 
 
 if __name__ == "__main__":

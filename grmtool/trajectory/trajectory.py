@@ -42,7 +42,6 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from grmtool.errors import TrajectoryError
 
@@ -185,6 +184,7 @@ def fill_rates(t: np.ndarray, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray,
     # as errors, so numpy's warnings would only add lines to the output
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
         if from_pos.any():
+            from scipy.interpolate import CubicSpline    # (0.4 s to import: only when needed)
             spline = CubicSpline(t, pos[:, from_pos], axis=0, bc_type="not-a-knot")
             vel[:, from_pos] = spline(t, 1)
             acc_from_pos = ~has_vel & ~has_acc
@@ -192,6 +192,7 @@ def fill_rates(t: np.ndarray, pos: np.ndarray, vel: np.ndarray, acc: np.ndarray,
                 acc[:, acc_from_pos] = spline(t, 2)[:, acc_from_pos[from_pos]]
         acc_from_vel = has_vel & ~has_acc
         if acc_from_vel.any():
+            from scipy.interpolate import CubicSpline
             spline = CubicSpline(t, vel[:, acc_from_vel], axis=0, bc_type="not-a-knot")
             acc[:, acc_from_vel] = spline(t, 1)
     return vel, acc
@@ -233,6 +234,7 @@ def derive_rates(t: Any, theta: Any) -> tuple[np.ndarray, np.ndarray]:
     _check_finite(t, "t", t, None)
     _check_finite(theta, "theta", t, None)
     _check_increasing(t, None)
+    from scipy.interpolate import CubicSpline
     spline = CubicSpline(t, theta, axis=0, bc_type="not-a-knot")
     return spline(t, 1), spline(t, 2)
 
