@@ -61,7 +61,7 @@ def sweep(
                          " compile time; slower per variant).")] = Engine.auto,
     max_variants: Annotated[int, typer.Option(
         "--max-variants", metavar="N", help="Refuse a sweep of more variants than this (a typo"
-                                            " in a range's num would ask for billions).")] = 1_000_000,
+                                            " in a range's num would ask for billions).")] = 100_000,
 ):
     """Run a design sweep: every variant of a mechanism over the same trajectories, on a
     Dask cluster; write one table row per variant, a Pareto picture, and print the best."""

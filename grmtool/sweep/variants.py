@@ -201,7 +201,7 @@ def latin_hypercube(n: int, d: int, rng: np.random.Generator) -> np.ndarray:
 # a sweep with more variants than this is refused before any is generated (a typo such
 # as ``num: 100000`` on two parameters would otherwise ask for 1e10); the CLI's
 # --max-variants raises it
-MAX_VARIANTS = 1_000_000
+MAX_VARIANTS = 100_000          # (the plan holds every variant: ~1 KB each)
 
 
 def variant_count(spec: SweepSpec) -> int:

@@ -22,7 +22,7 @@ def test_an_oversized_grid_is_refused_at_once(tmp_path):
     assert time.perf_counter() - tic < 30
     assert r.exit_code == 2
     line = error_line(r)
-    assert "the sweep has 20,000,000,000 variants, more than the limit of 1,000,000" in line
+    assert "the sweep has 20,000,000,000 variants, more than the limit of 100,000" in line
     assert "--max-variants" in line and "samples" in line and str(path) in line
     assert resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before < 200_000   # KB
     assert not (tmp_path / "out").exists()
