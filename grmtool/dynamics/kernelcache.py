@@ -277,7 +277,11 @@ class _StderrFilter:
             sys.stderr.flush()
         except Exception:
             pass
-        self.saved = os.dup(2)
+        try:
+            self.saved = os.dup(2)
+        except OSError:                 # no stderr at all: nothing to filter
+            self.saved = None
+            return self
         r, w = os.pipe()
         os.dup2(w, 2)
         os.close(w)
@@ -317,6 +321,8 @@ class _StderrFilter:
             sys.stderr.flush()
         except Exception:
             pass
+        if self.saved is None:
+            return False
         os.dup2(self.saved, 2)        # the pipe's last writer closes: the reader ends
         self.thread.join(timeout=5)
         os.close(self.saved)
