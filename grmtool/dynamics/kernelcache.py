@@ -492,8 +492,19 @@ def is_cached(source: str) -> bool:
     k = _LOADED.get(key)
     if k is not None and k.ready:
         return True
+    try:
+        stamp = (root / key / "entry.json").stat().st_mtime_ns
+    except OSError:
+        return False
+    if _WHOLE.get(key) == stamp:     # checked whole before, unchanged since (the loader
+        return True                  # checks again before it trusts the entry)
     meta, _ = read_entry(root / key, key)
+    if meta is not None:
+        _WHOLE[key] = stamp
     return meta is not None
+
+
+_WHOLE: dict[str, int] = {}
 
 
 # ---------------------------------------------------------------- size, info, clear
