@@ -339,3 +339,17 @@ def test_the_generated_kernel_through_a_damaged_cache_is_right(cache, capfd):
         np.testing.assert_allclose(r.motor_torque.array, ref.motor_torque.array,
                                    rtol=1e-12, atol=1e-12)
         np.testing.assert_allclose(r.joint_force, ref.joint_force, rtol=1e-12, atol=1e-10)
+
+
+def test_a_compile_is_announced_once_to_the_progress_display(cache, capfd):
+    """Within ``on_compile`` (the CLI's progress bar) the hook gets the estimate instead
+    of the printed line; a cache load is not announced."""
+    seen = []
+    with kc.on_compile(seen.append):
+        run_tiny(7.0)
+        kc._LOADED.clear()
+        run_tiny(7.0)
+    assert seen == [1]
+    assert "compiling" not in capfd.readouterr().err
+    assert kc.compile_message(3.6) == ("compiling a kernel for this mechanism, once, about 4 s"
+                                       " (later runs load it from the cache)")
