@@ -65,7 +65,6 @@ def main() -> None:
           f" {'warm CPU':>9} {'compiled':>8} {'warm samples/s':>15}")
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
-        from grmtool.trajectory.stream import iter_trajectory  # noqa: F401 (warms imports)
         for n in (int(float(s)) for s in args.sizes.split(",")):
             if n == 2000:
                 traj, samples = REACH, 2001

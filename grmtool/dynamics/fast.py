@@ -27,7 +27,10 @@ HAVE_NUMBA = importlib.util.find_spec("numba") is not None
 def njit(*args, **options):
     """Marks a kernel function below: its source is compiled by numba, with these
     options, in a module of the kernel cache (:func:`generic_kernel`); here it stays
-    plain Python, so importing this module imports no numba."""
+    plain Python, so importing this module imports no numba. (Names the kernels use and
+    this module does not define, ``numba``, are those of that module: see
+    :func:`generic_source`. Call the compiled kernel as ``generic_kernel()(...)``: calling
+    ``_kernel`` itself would run it as plain, very slow, Python.)"""
     return lambda fn: fn
 
 

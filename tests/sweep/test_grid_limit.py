@@ -8,7 +8,7 @@ import time
 
 from grmtool.sweep.plan import plan_sweep
 
-from sweep_helpers import SWEEP, error_line, ok, run, write_sweep
+from sweep_helpers import SWEEP, error_line, run, write_sweep
 
 HUGE = SWEEP.replace("range: {start: 12, stop: 40, num: 8}", "range: {start: 12, stop: 40, num: 100000}") \
             .replace("values: [1.0, 2.0, 3.0]", "range: {start: 1.0, stop: 3.0, num: 100000}")
