@@ -32,7 +32,12 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from .dynamics.fast import HAVE_NUMBA
 from .dynamics.mass_matrix import bias_forces, mass_matrix
+
+# the integrator evaluates one state thousands of times: the compiled M and h pay back
+# their one compile per machine (the numpy reference when numba is absent)
+STATE_ENGINE = "compiled" if HAVE_NUMBA else "numpy"
 from .errors import TrajectoryError
 from .model.mechanism import Mechanism
 from .trajectory import Trajectory, trajectory_from_arrays
@@ -87,8 +92,8 @@ def accelerations(mech: Mechanism, theta: np.ndarray, theta_d: np.ndarray,
                   motor_torque: np.ndarray, M: np.ndarray | None = None,
                   h: np.ndarray | None = None) -> np.ndarray:
     """θ̈ (N, n) = M⁻¹ (A ξ − h) (M, h computed unless given)."""
-    M = mass_matrix(mech, theta) if M is None else M
-    h = bias_forces(mech, theta, theta_d) if h is None else h
+    M = mass_matrix(mech, theta, engine=STATE_ENGINE) if M is None else M
+    h = bias_forces(mech, theta, theta_d, engine=STATE_ENGINE) if h is None else h
     rhs = motor_torque @ mech.A.T - h
     try:
         return np.linalg.solve(M, rhs[..., None])[..., 0]
@@ -229,8 +234,8 @@ def simulate_tracking(mech: Mechanism, reference: Trajectory, *, kp=400.0, kd=40
                           reference.theta_dd[exact_rows])
         else:
             r, rd, rdd = pos(tt)[None], vel(tt)[None], acc(tt)[None]
-        M = mass_matrix(mech, theta)
-        h = bias_forces(mech, theta, theta_d)
+        M = mass_matrix(mech, theta, engine=STATE_ENGINE)
+        h = bias_forces(mech, theta, theta_d, engine=STATE_ENGINE)
         a_cmd = rdd + Kd * (rd - theta_d) + Kp * (r - theta)
         tau = np.einsum("nij,nj->ni", M, a_cmd) + h
         xi_cmd = tau @ A_inv.T

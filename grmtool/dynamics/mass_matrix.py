@@ -23,7 +23,10 @@ coordinates (actuated joint angles ``Q = Aᵀ θ``): ``M_Q = A⁻¹ M A⁻ᵀ``,
 
 Nothing here is a finite difference; both are exact to round-off. Both also have a
 compiled engine (numba, :mod:`mass_matrix_kernel`: the same formulas, one pass per
-sample), the default when numba is installed; ``engine="numpy"`` runs the reference.
+sample); ``engine="auto"`` takes it only for calls of :data:`COMPILED_MIN_SAMPLES` or
+more (its first compile costs seconds once per machine; below, the numpy reference is
+as fast as that and imports no numba); ``grmtool simulate``, which evaluates one state
+thousands of times, asks for it by name.
 """
 from __future__ import annotations
 
@@ -37,6 +40,16 @@ from .kinematics import inertia_wrenches, link_motion
 from .two_step import applied_wrench_about_origin, step1_rhs
 
 Coordinates = Literal["joints", "actuators"]
+
+#: "auto" runs the compiled kernels from this many samples in one call
+COMPILED_MIN_SAMPLES = 20_000
+
+
+def _compiled(engine: str, samples: int) -> bool:
+    """Whether the compiled kernel runs (``engine`` checked by the caller)."""
+    from .fast import HAVE_NUMBA
+    return engine == "compiled" or (engine == "auto" and HAVE_NUMBA
+                                    and samples >= COMPILED_MIN_SAMPLES)
 
 
 def _as_states(mech: Mechanism, x, name: str) -> np.ndarray:
@@ -175,11 +188,11 @@ def mass_matrix(mech: Mechanism, theta, coordinates: Coordinates = "joints", *,
     engine: "compiled" (numba, one pass per sample), "numpy" (the reference, batched
     array code) or "auto" (compiled when numba is installed).
     """
-    from .mass_matrix_kernel import HAVE_NUMBA, mass_matrix_compiled
     theta = _as_states(mech, theta, "theta")
     if engine not in ("auto", "compiled", "numpy"):
         raise ValueError(f"engine must be 'auto', 'compiled' or 'numpy', got {engine!r}")
-    if engine == "compiled" or (engine == "auto" and HAVE_NUMBA):
+    if _compiled(engine, theta.shape[0]):
+        from .mass_matrix_kernel import mass_matrix_compiled
         M = mass_matrix_compiled(mech, theta, _tree_tables(mech))
     else:
         H = _tree_mass_matrix_cf(mech, theta)
@@ -200,13 +213,12 @@ def tree_bias(mech: Mechanism, theta, theta_d, *, gravity: bool = True, load: bo
     gravity and the end-effector load (the file's constant one plus optional (N, 3)
     ``load_force``/``load_moment``), as in the two-step method's step-1 right-hand side.
     engine "compiled" (numba; constant load only, else numpy), "numpy" (the reference)."""
-    from .mass_matrix_kernel import HAVE_NUMBA, tree_rnea_compiled
     theta = _as_states(mech, theta, "theta")
     theta_d = _as_states(mech, theta_d, "theta_d")
     if engine not in ("auto", "compiled", "numpy"):
         raise ValueError(f"engine must be 'auto', 'compiled' or 'numpy', got {engine!r}")
-    if (engine == "compiled" or (engine == "auto" and HAVE_NUMBA)) and load_force is None \
-            and load_moment is None:
+    if _compiled(engine, theta.shape[0]) and load_force is None and load_moment is None:
+        from .mass_matrix_kernel import tree_rnea_compiled
         zero = np.zeros(3)
         return tree_rnea_compiled(mech, theta, theta_d, np.zeros_like(theta),
                                   mech.gravity if gravity else zero,

@@ -11,19 +11,21 @@ from cli_helpers import ROOT, ok, run
 from grmtool.cli.app import app
 
 COMMANDS = ["graph", "schema", "analyze", "trajectory", "sweep", "report", "simulate", "export",
-            "import", "view"]
+            "import", "view", "cache"]
 # the options each command documents (besides --help)
 OPTIONS = {
     "graph": ["--json", "--png"],
     "schema": [],
     "analyze": ["--out", "--method", "--verify", "--no-plots", "--angle-unit", "--space",
-                "--force", "--format", "--profile"],
+                "--force", "--format", "--profile", "--engine"],
     "trajectory": ["--out", "--end", "--start", "--duration", "--rate", "--profile",
                    "--angle-unit"],
-    "report": ["--results", "--out", "--no-plots", "--angle-unit", "--space", "--force"],
+    "report": ["--results", "--out", "--no-plots", "--angle-unit", "--space", "--force",
+               "--engine"],
+    "cache": [],
     "sweep": ["--out", "--scheduler", "--workers", "--batch-size", "--format", "--resume",
               "--force", "--x", "--y", "--objective", "--maximize", "--top", "--no-plot",
-              "--engine"],
+              "--engine", "--max-variants"],
     "simulate": ["--out", "--torques", "--track", "--kp", "--kd", "--no-limits", "--start",
                  "--start-rates", "--angle-unit", "--method", "--rtol", "--atol", "--force"],
     "export": ["--format", "--out"],

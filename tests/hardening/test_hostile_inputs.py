@@ -707,6 +707,18 @@ CASES: list[Case] = [
          ("Invalid value for '--method'", "'fast' is not one of 'two-step', 'simultaneous'"),
          "An option value that is not one of the choices.", "See `grmtool analyze --help`.",
          args=_cmd("analyze", PAPER, "{good}", "--out", "{out}", "--method", "fast")),
+    Case("unknown-engine", CMD, lambda folder: None, None, None,
+         ("Invalid value for '--engine'", "'fastest' is not one of 'auto', 'generated',"
+          " 'compiled', 'numpy'"),
+         "An --engine that is not one of the engines.", "See `grmtool analyze --help`.",
+         args=_cmd("analyze", PAPER, "{good}", "--out", "{out}", "--engine", "fastest")),
+    Case("engine-not-for-method", CMD, lambda folder: None, "--engine", None,
+         ("--engine generated runs only the two-step method",
+          "use --engine auto or numpy"),
+         "A compiled engine asked for the simultaneous method, which runs on numpy only.",
+         "Drop --engine, or use --engine numpy.",
+         args=_cmd("analyze", PAPER, "{good}", "--out", "{out}", "--method", "simultaneous",
+                   "--engine", "generated")),
     Case("missing-out", CMD, lambda folder: None, None, None, ("Missing option '--out'",),
          "A required option is missing.", "See `grmtool analyze --help`.",
          args=_cmd("analyze", PAPER, "{good}")),
@@ -893,6 +905,7 @@ def test_hostile_input(tmp_path, case: Case, command: str):
         assert part in line, f"{part!r} not in {line!r}"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", [c for c in CASES if c.script], ids=lambda c: c.id)
 def test_hostile_input_console_script(tmp_path, case: Case):
     """The same through the installed console script: stdout empty too."""
@@ -967,6 +980,7 @@ def heavy_results(tmp_path_factory):
     return results
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(sys.platform == "win32", reason="resource.getrusage is POSIX")
 @pytest.mark.parametrize("case_id", HEAVY)
 def test_fails_fast_with_bounded_memory(heavy_results, case_id):
