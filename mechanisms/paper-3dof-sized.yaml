@@ -67,11 +67,13 @@ gears:                          # [actuator side, output side]; contact point in
   g52: {links: [m5, upper],   teeth: [40, 20], carrier: column, contact: [0, -0.03, 0.06],   pressure_angle: 20,
         module: 0.0034, face_width: 0.018, quality: 9, finish: ground,
         material: {preset: carburized}, factors: {mounting: precision, crowned: true}}
-  # the wrist bevels carry little load: acetal (POM) and nylon, rated on bending only
+  # the wrist bevels carry little load: acetal (POM) and nylon. The presets carry no flank
+  # (contact) rating, so this example gives one: an illustrative allowable, not a datum;
+  # rate plastic flanks to VDI 2736 or the resin maker's data for your temperature and speed
   g67: {links: [m6, shaft7],  teeth: [20, 40], carrier: upper,  contact: [-0.46, 0, -0.08],  pressure_angle: 20,
-        face_width: 0.012, finish: cast, material: {preset: pom}}
+        face_width: 0.012, finish: cast, material: {preset: pom, contact_allowable: 40.0e+6}}
   g73: {links: [shaft7, hand], teeth: [20, 40], carrier: upper, contact: [-0.05, 0, -0.025], pressure_angle: 20,
-        face_width: 0.008, finish: cast, material: {preset: nylon}}
+        face_width: 0.008, finish: cast, material: {preset: nylon, contact_allowable: 35.0e+6}}
 
 
 # Actuators: three motors for three primary joints (structure matrix det = 8).

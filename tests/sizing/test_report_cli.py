@@ -3,6 +3,7 @@ forms (trajectory / --results), the report folder, and one-line errors for bad i
 from __future__ import annotations
 
 import json
+import re
 import math
 from pathlib import Path
 
@@ -185,12 +186,32 @@ def test_results_form_reuses_an_analysis_folder(tmp_path, rotary):
     ok("report", mech, "--results", ana, "--out", other, "--no-plots", "--force")
 
 
-def test_shipped_sized_example(tmp_path, reach):
-    """mechanisms/paper-3dof-sized.yaml: every part is rated, but its plastic wrist bevels
-    on bending only: the report is written, and says `incomplete` (exit 3) naming the key
-    each of them lacks."""
+def bending_only_copy(folder: Path) -> Path:
+    """mechanisms/paper-3dof-sized.yaml with its plastic wrist bevels rated on bending
+    only (the presets' own data: no contact_allowable)."""
+    text = re.sub(r", contact_allowable: [0-9.e+]+", "", SIZED.read_text(encoding="utf-8"))
+    assert "contact_allowable" not in text.split("gears:", 1)[1].split("actuators:", 1)[0]
+    path = folder / "paper-3dof-bending-only.yaml"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_shipped_sized_example_passes(tmp_path, reach):
+    """mechanisms/paper-3dof-sized.yaml: every gear, bearing and motor is rated and
+    checked, and passes: exit 0."""
     out = tmp_path / "rep"
     r = run("report", SIZED, reach, "--out", out, "--no-plots")
+    assert r.exit_code == 0, (r.stdout, r.stderr)
+    d = json.loads((out / "report.json").read_text())
+    assert d["status"] == "pass" and d["incomplete"] == []
+    assert set(d["parts"].values()) == {"pass"} and len(d["parts"]) == 4 + 7 + 3
+
+
+def test_shipped_sized_example_bending_only(tmp_path, reach):
+    """The shipped sized example with its plastic wrist bevels rated on bending only: the
+    report is written, and says `incomplete` (exit 3) naming the key each of them lacks."""
+    out = tmp_path / "rep"
+    r = run("report", bending_only_copy(tmp_path), reach, "--out", out, "--no-plots")
     assert r.exit_code == 3, (r.stdout, r.stderr)
     d = json.loads((out / "report.json").read_text())
     assert set(d["gears"]) == {"g41", "g52", "g67", "g73"}

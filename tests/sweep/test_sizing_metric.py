@@ -14,8 +14,12 @@ from grmtool.trajectory import read_trajectory_csv
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_sizing_metric_matches_the_report():
-    mech = grmtool.load_mechanism(ROOT / "mechanisms" / "paper-3dof-sized.yaml")
+def test_sizing_metric_matches_the_report(tmp_path):
+    import re
+    text = (ROOT / "mechanisms" / "paper-3dof-sized.yaml").read_text(encoding="utf-8")
+    bending_only = tmp_path / "bending-only.yaml"    # the presets' data: no contact rating
+    bending_only.write_text(re.sub(r", contact_allowable: [0-9.e+]+", "", text), encoding="utf-8")
+    mech = grmtool.load_mechanism(bending_only)
     traj = read_trajectory_csv(ROOT / "mechanisms" / "paper-3dof-reach.csv", mech.primary_joint_names)
     r = grmtool.analyze(mech, traj)
     metric = resolve_metric("sizing")
@@ -23,7 +27,7 @@ def test_sizing_metric_matches_the_report():
     assert sorted(values) == sorted(metric.columns(mech))
     data = build_report(mech.spec, r).data
     assert values["sizing.pass"] == (1.0 if data["status"] == "pass" else 0.0)
-    # the shipped sized example rates its plastic wrist bevels on bending only: incomplete
+    # the plastic wrist bevels rated on bending only: incomplete
     assert data["status"] == "incomplete"
     assert values["sizing.pass"] == 0.0 and values["sizing.checked"] == 0.0
     assert np.isnan(values["sizing.g67.contact"]) and np.isnan(values["sizing.g73.contact"])
