@@ -140,8 +140,9 @@ def run_compiled(mech: Mechanism, theta, theta_d, theta_dd, load_force=None, loa
 
 def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
                        rates_derived, engine: Engine) -> Results:
+    from .parallel import run_compiled_threads
     tic = time.perf_counter()
-    o = run_compiled(mech, theta, theta_d, theta_dd, load_force, load_moment, engine)
+    o = run_compiled_threads(mech, theta, theta_d, theta_dd, load_force, load_moment, engine)
     elapsed = time.perf_counter() - tic
     acts, pairs = mech.actuator_names, mech.gears.names
     xi, speed = o["motor_torque"], o["motor_speed"]
@@ -206,13 +207,16 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
                  out_format: str = "csv", method: Method = "two-step", verify: bool = False,
                  plots: bool = True, force: bool = False, angle_unit: str = "rad",
                  space: str = "joints", chunk_rows: int | None = None, progress=None,
-                 profile: bool = False, extra_summary: dict | None = None) -> dict:
+                 profile: bool = False, extra_summary: dict | None = None,
+                 tables=None, spectra: bool = False) -> dict:
     """Stream a trajectory file through the inverse dynamics into an analysis folder.
 
     Memory is bounded by the chunk size, whatever the trajectory's length. Returns the
     summary (also written as summary.json); with ``verify``, the other method runs on every
     chunk and the largest relative disagreement is recorded; with ``profile``, the time of
     each stage (load, kinematics, step 1, step 2, write) is recorded under "profile".
+    ``tables``: a :class:`grmtool.sink.TableOptions` (which tables, thinned, precision,
+    summary only); ``spectra``: write the load spectra (:mod:`grmtool.spectra`).
     """
     from .results import disagreement
     from .sink import AnalysisSink
@@ -226,7 +230,10 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
                              angle_unit=angle_unit, space=space,
                              actuator_names=mech.actuator_names, structure_matrix=mech.A,
                              chunk_rows=chunk_rows)
-    with AnalysisSink(out, fmt=out_format, plots=plots, force=force) as sink:
+    from .spectra import SpectraCollector
+    collector = SpectraCollector(mech) if spectra else None
+    with AnalysisSink(out, fmt=out_format, plots=plots, force=force, tables=tables,
+                      spectra=collector) as sink:
         while True:
             tic = time.perf_counter()
             traj = next(chunks, None)

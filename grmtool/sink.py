@@ -4,6 +4,13 @@ thinned copy. The folder is staged beside the target and moved into place only w
 complete (:func:`grmtool.output.staged_folder`).
 
 Tables are CSV (``%.10g``) or Parquet (float64, one row group per chunk; needs pyarrow).
+
+Long runs (:class:`TableOptions`): ``tables`` names the tables written (default all),
+``every`` writes every k-th sample of them (global sample index 0, k, 2k, …),
+``precision="single"`` writes float32 values (CSV ``%.9g``, which round-trips float32;
+the ``t`` column stays float64), ``summary_only`` writes no table. The summary (peaks,
+RMS), the load spectra and the plots always see every sample at full precision; the
+summary records what was written under ``"tables"``.
 """
 from __future__ import annotations
 
@@ -27,6 +34,40 @@ TABLES = {
 }
 SUMMARY_GROUPS = {"actuators": "actuators", "gears": "gears", "bearings": "bearings"}
 PLOT_POINTS = 20_000
+
+
+class TableOptions:
+    """Which tables an :class:`AnalysisSink` writes, how thinned and how precise."""
+
+    def __init__(self, tables=None, every: int = 1, precision: str = "double",
+                 summary_only: bool = False):
+        if tables is not None:
+            tables = [t.strip() for t in tables if t.strip()]
+            bad = [t for t in tables if t not in TABLES]
+            if bad or not tables:
+                raise OutputError(f"unknown table '{bad[0] if bad else ''}'; choose from "
+                                  f"{', '.join(TABLES)} (comma separated)", key="--tables")
+        if isinstance(every, bool) or int(every) != every or every < 1:
+            raise OutputError(f"--every takes a whole number >= 1, got {every!r}", key="--every")
+        if precision not in ("double", "single"):
+            raise OutputError(f"unknown precision '{precision}'; use double or single",
+                              key="--precision")
+        self.tables = list(TABLES) if tables is None else tables
+        if summary_only:
+            self.tables = []
+        self.every = int(every)
+        self.precision = precision
+        self.summary_only = bool(summary_only)
+
+    @property
+    def complete(self) -> bool:
+        """Every table, every sample, float64: readable back for ``report --results``."""
+        return (self.tables == list(TABLES) and self.every == 1
+                and self.precision == "double")
+
+    def record(self) -> dict:
+        return {"written": list(self.tables), "every": self.every,
+                "precision": self.precision, "complete": self.complete}
 
 
 class _Peaks:
@@ -94,7 +135,8 @@ class AnalysisSink:
     """
 
     def __init__(self, target: Path, *, fmt: str = "csv", plots: bool = True,
-                 force: bool = False, stage: bool = True):
+                 force: bool = False, stage: bool = True, tables: TableOptions | None = None,
+                 spectra=None):
         if fmt not in ("csv", "parquet"):
             raise OutputError(f"unknown format '{fmt}'; use csv or parquet", key="--format")
         if fmt == "parquet":
@@ -118,6 +160,8 @@ class AnalysisSink:
         self._res = {"power": 0.0, "power_rel_den": 0.0, "axial": 0.0, "inconsistent": None}
         self._timings: dict[str, float] = {}
         self.summary: dict | None = None
+        self.tables = tables or TableOptions()
+        self.spectra = spectra          # a grmtool.spectra.SpectraCollector, or None
 
     def __enter__(self):
         if self.stage:
@@ -137,13 +181,27 @@ class AnalysisSink:
     # ---------------------------------------------------------------- tables
     def _write(self, name: str, t: np.ndarray, names: list[str], block: np.ndarray) -> None:
         """Append rows: ``block`` is (columns, samples) without t."""
+        opts = self.tables
+        if opts.every > 1:
+            first = (-(self._samples - t.size)) % opts.every
+            t, block = t[first::opts.every], block[:, first::opts.every]
+            if t.size == 0:
+                return
+        single = opts.precision == "single"
+        if single:
+            block = block.astype(np.float32)
         if self.fmt == "csv":
             fh = self._writers.get(name)
             if fh is None:
                 fh = open(self.folder / f"{name}.csv", "w", encoding="utf-8", newline="\n")
                 fh.write(",".join(["t"] + names) + "\n")
                 self._writers[name] = fh
-            np.savetxt(fh, np.vstack([t[None, :], block]).T, delimiter=",", fmt="%.10g")
+            if single:
+                fmt = "%.10g," + ",".join(["%.9g"] * block.shape[0])
+                table = np.vstack([t[None, :], block.astype(np.float64)]).T
+                np.savetxt(fh, table, fmt=fmt.split(","), delimiter=",")
+            else:
+                np.savetxt(fh, np.vstack([t[None, :], block]).T, delimiter=",", fmt="%.10g")
         else:
             import pyarrow as pa
             import pyarrow.parquet as pq
@@ -166,6 +224,9 @@ class AnalysisSink:
         if r.samples:
             self._t1 = float(r.t[-1])
         for name, builder in TABLES.items():
+            write = name in self.tables.tables
+            if not write and name not in self._peaks:
+                continue
             cols = builder(r)
             if not cols and name == "joints":
                 continue
@@ -173,7 +234,8 @@ class AnalysisSink:
             block = np.empty((len(names), r.samples))
             for c, y in enumerate(cols.values()):
                 block[c] = y
-            self._write(name, r.t, names, block)
+            if write:
+                self._write(name, r.t, names, block)
             if name in self._peaks:
                 self._peaks[name].add(r.t, names, block)
         self._res["power"] = max(self._res["power"], float(np.abs(r.power_residual).max(initial=0)))
@@ -186,6 +248,8 @@ class AnalysisSink:
             self._timings[k] = self._timings.get(k, 0.0) + v
         if self.plots:
             self._thin.add(r)
+        if self.spectra is not None:
+            self.spectra.add(r)
 
     def finish(self, extra: dict | None = None) -> dict:
         """Write summary.json (and the plots); returns the summary."""
@@ -214,6 +278,9 @@ class AnalysisSink:
         }
         if self._res["inconsistent"] is not None:
             out["residuals"]["sign_inconsistent_samples"] = self._res["inconsistent"]
+        out["tables"] = self.tables.record()
+        if self.spectra is not None:
+            out["spectra"] = self.spectra.write(self.folder)
         if extra:
             out.update(extra)
         if self.plots:

@@ -159,6 +159,12 @@ def analyze(
     force: Annotated[bool, typer.Option("--force", help="Replace an existing result folder.")] = False,
     format: Annotated[TableFormat, typer.Option("--format", help="Format of the output tables (Parquet needs pyarrow).")] = None,
     profile: Annotated[bool, typer.Option("--profile", help="Print where the time goes (load, kinematics, step 1, step 2, write).")] = False,
+    tables: Annotated[Optional[str], typer.Option("--tables", help="Tables to write, comma separated: actuators, gears, bearings, checks, joints (default all).")] = None,
+    every: Annotated[int, typer.Option("--every", help="Write every K-th sample to the tables (the summary, spectra and plots use every sample).")] = 1,
+    precision: Annotated[str, typer.Option("--precision", help="double, or single: float32 tables.")] = "double",
+    summary_only: Annotated[bool, typer.Option("--summary-only", help="Write no tables: only the summary, the load spectra and the plots.")] = False,
+    spectra: Annotated[bool, typer.Option("--spectra/--no-spectra", help="Write the load spectra (load duration distributions, rainflow counts).")] = True,
+    threads: Annotated[Optional[int], typer.Option("--threads", help="Threads for the kernels (default: all cores, or GRMTOOL_THREADS).")] = None,
 ):
     """Run the inverse dynamics over a trajectory and write load histories, checks,
     a summary and plots. Long trajectories are streamed in chunks (bounded memory)."""
@@ -166,9 +172,13 @@ def analyze(
     from .. import load_mechanism
     from ..analysis import analyze_file
     from ..output import check_target
+    from ..sink import TableOptions
     from ..trajectory.stream import trajectory_format
     from .render import analysis_summary, profile_table
     tic = time.perf_counter()
+    table_opts = TableOptions(tables.split(",") if tables is not None else None, every,
+                              precision, summary_only)
+    _set_threads(threads)
     check_target(out, force=force)       # refuse before a long run, not after it
     mech = load_mechanism(mechanism)
     in_format = trajectory_format(trajectory)
@@ -180,7 +190,8 @@ def analyze(
         lambda cb: analyze_file(mech, trajectory, out, out_format=out_format,
                                 method=method.value, verify=verify, plots=not no_plots,
                                 force=force, angle_unit=angle_unit.value, space=space.value,
-                                progress=cb, profile=profile, extra_summary=extra),
+                                progress=cb, profile=profile, extra_summary=extra,
+                                tables=table_opts, spectra=spectra),
         _estimate_rows(trajectory, in_format), "analysing")
     con = _console()
     for w in mech.warnings:
@@ -191,6 +202,17 @@ def analyze(
         prof["load"] += load_time
         profile_table(prof, summary["samples"], time.perf_counter() - tic, con)
     con.print(f"results written to {out}/", markup=False)
+
+
+def _set_threads(threads: Optional[int]) -> None:
+    """--threads N for the kernels (grmtool.parallel); None keeps the default."""
+    if threads is None:
+        return
+    from ..errors import GrmError
+    if threads < 1:
+        raise GrmError(f"--threads takes a whole number >= 1, got {threads}", key="--threads")
+    from ..parallel import set_threads
+    set_threads(threads)
 
 
 def _estimate_rows(path: Path, fmt: str) -> int:

@@ -133,7 +133,7 @@ _R, _O, _W, _WD, _VO, _AO, _F, _M = 0, 9, 12, 15, 18, 21, 24, 27
 _NS = 30
 
 if HAVE_NUMBA:
-    @njit(cache=True)
+    @njit(cache=True, nogil=True)
     def _forward_link(W, base_in, base_e, i, p, j, prim, bs, mi, cx, cy, cz, I0, I1, I2, I3, I4, I5, I6,
                       I7, I8, M0c, M1c, M2c, M3c, M4c, M5c, M6c, M7c, M8c, ex0, ey0, ez0,
                       gx, gy, gz):
@@ -237,7 +237,7 @@ if HAVE_NUMBA:
             W[be + _K1 + s] -= mi * (gx * px_ + gy * py_ + gz * pz_)
             W[be + _K2 + s] += vcx * Fx + vcy * Fy + vcz * Fz + wx * Nx + wy * Ny + wz * Nz
 
-    @njit(cache=True, fastmath=False, boundscheck=False)
+    @njit(cache=True, nogil=True, fastmath=False, boundscheck=False)
     def _kernel(n, parent, theta_offset, rx, p_child, fixed_rot, fixed_origin, mass, com, inertia,
                 G, bearing_offset, act_joint, joint_act, gear_c, gear_j, gear_k, mesh_rot, contact,
                 radial_coef, axial_coef, blk_ptr, blk_eq, blk_unk, blk_inv_ptr, blk_inv, kn_ptr,

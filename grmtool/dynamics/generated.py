@@ -489,7 +489,7 @@ import numpy as np
 from numba import njit
 
 
-@njit(cache=True, fastmath=False, boundscheck=False, error_model="numpy")
+@njit(cache=True, nogil=True, fastmath=False, boundscheck=False, error_model="numpy")
 def kernel({args}):
     N = {size}
     over = 0
