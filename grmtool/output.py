@@ -282,6 +282,11 @@ def read_analysis(folder: Path, mech) -> Results:
     if not isinstance(summary_data, dict) or "grmtool" not in summary_data:
         raise OutputError("is not a grmtool analysis folder (no summary.json with a grmtool"
                           " key)", file=str(folder))
+    written = summary_data.get("tables")
+    if isinstance(written, dict) and written.get("complete") is False:
+        raise OutputError("was written with --tables, --every, --precision single or"
+                          " --summary-only; sizing needs every table at every sample in full"
+                          " precision: re-run grmtool analyze without them", file=str(folder))
     files = {name: _table_file(folder, name) for name in ANALYSIS_TABLES}
     acts, pairs, joints = mech.actuator_names, mech.gears.names, mech.joint_names
     cols = {

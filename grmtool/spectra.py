@@ -337,11 +337,12 @@ class SpectraCollector:
                                     b[name]["axial"], b[name]["tilt"])
 
     def gear_equivalents(self) -> dict:
-        """Equivalent tangential loads from the spectra, overall and per flank (N)."""
+        """Equivalent tangential loads from the spectra, overall and per flank (N; None
+        where the gear does not turn)."""
         out = {}
         for name, ldd in self.gears.items():
-            e = {f"equivalent_{k}": ldd.equivalent(k) for k in self.gear_exponents}
-            e["flanks"] = {GEAR_FLANKS[f]: {f"equivalent_{k}": ldd.equivalent(k, f)
+            e = {f"equivalent_{k}": _json(ldd.equivalent(k)) for k in self.gear_exponents}
+            e["flanks"] = {GEAR_FLANKS[f]: {f"equivalent_{k}": _json(ldd.equivalent(k, f))
                                             for k in self.gear_exponents} for f in (0, 1)}
             out[name] = e
         return out
@@ -389,5 +390,10 @@ class SpectraCollector:
                 "exponents": self.gear_exponents}
 
 
+def _json(x: float) -> float | None:
+    """NaN (no rotation on that flank) as null in JSON."""
+    return None if not math.isfinite(x) else x
+
+
 def _g(v) -> str:
-    return f"{float(v):.10g}"
+    return v if isinstance(v, str) else f"{float(v):.10g}"

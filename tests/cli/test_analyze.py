@@ -17,6 +17,7 @@ from cli_helpers import (MECH_IDS, MECHANISMS, PAPER, error_line, graph_json,
                          listing, ok, run, short_trajectory)
 
 CSVS = ["actuators.csv", "gears.csv", "bearings.csv", "checks.csv", "joints.csv"]
+SPECTRA = ["spectrum_gears.csv", "spectrum_bearings.csv", "rainflow.csv"]
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
@@ -94,7 +95,7 @@ def test_analyze_no_plots(tmp_path, paper_traj):
     ok("analyze", PAPER, paper_traj, "--out", out, "--no-plots")
     files = listing(out)
     assert not [f for f in files if f.endswith(".png")], files
-    assert sorted(files) == sorted(CSVS + ["summary.json"])
+    assert sorted(files) == sorted(CSVS + SPECTRA + ["summary.json"])
 
 
 @pytest.mark.parametrize("method", ["two-step", "simultaneous"])
@@ -164,7 +165,7 @@ def test_existing_result_folder_replaced_with_force(tmp_path, paper_traj):
     ok("analyze", PAPER, paper_traj, "--out", out, "--no-plots", "--force",
        "--method", "simultaneous")
     # replaced whole: the old plots are gone, the summary is the new one
-    assert listing(out) == sorted(CSVS + ["summary.json"])
+    assert listing(out) == sorted(CSVS + SPECTRA + ["summary.json"])
     summary = json.loads((out / "summary.json").read_text())
     assert summary["method"] == "simultaneous" and "stale" not in summary
     assert listing(tmp_path) == sorted([paper_traj.name, "out"])

@@ -1,0 +1,107 @@
+"""Load spectra (grmtool.spectra): rainflow against ASTM E1049-85's worked example and
+streamed over chunks; the load duration distribution streamed exactly; the report's
+equivalent loads from the same spectra."""
+from __future__ import annotations
+
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grmtool import load_mechanism
+from grmtool.analysis import inverse_dynamics
+from grmtool.results import take
+from grmtool.sizing import loads as ld
+from grmtool.spectra import Rainflow, SpectraCollector, _Ldd, rainflow_cycles, turning_points
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _by_range(cycles):
+    d = defaultdict(float)
+    for r, _m, n in cycles:
+        d[r] += n
+    return dict(sorted(d.items()))
+
+
+def test_astm_e1049_rainflow_example():
+    # ASTM E1049-85 (2017) section 5.4.4, Fig. 6 and its table: ranges 3, 4, 6, 8, 9 with
+    # counts 0.5, 1.5, 0.5, 1.0, 0.5
+    got = _by_range(rainflow_cycles([-2, 1, -3, 5, -1, 3, -4, 4, -2]))
+    assert got == {3.0: 0.5, 4.0: 1.5, 6.0: 0.5, 8.0: 1.0, 9.0: 0.5}
+
+
+def test_rainflow_streamed_equals_whole_and_conserves_ranges():
+    rng = np.random.default_rng(5)
+    x = np.round(np.cumsum(rng.normal(size=20_000)), 1)       # with plateaus
+    whole = rainflow_cycles(x)
+    for cuts in ([1], [2, 3, 4, 5], list(range(100, 20_000, 997)), [19_999]):
+        rf = Rainflow()
+        for part in np.split(x, cuts):
+            rf.add(part)
+        assert rf.finish() == whole
+    # the largest range counted is the signal's span (it is at least a half cycle)
+    assert max(r for r, _, _ in whole) == pytest.approx(np.ptp(x))
+
+
+def test_turning_points():
+    x = np.array([0, 1, 1, 2, 1, 1, 1, 3, 3])
+    assert turning_points(x).tolist() == [0, 3, 4, 7]
+
+
+def test_ldd_streamed_weights_are_the_reports():
+    rng = np.random.default_rng(2)
+    N = 5000
+    t = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, N))
+    q = np.cumsum(rng.normal(0, 0.01, N))
+    f = 100 * np.sin(np.linspace(0, 20, N)) * np.linspace(1, 30, N)   # grows: bins double
+    f[100:120] = 0.0
+    w = ld.sample_revolutions(q)
+    exps = {"bending": 8.7, "contact": 6.6}
+    a = _Ldd(exps, 3)
+    for sl in np.array_split(np.arange(N), 7):
+        a.add(t[sl], f[sl], np.gradient(q, t)[sl], q[sl])
+    assert a.data["revolutions"].sum() == pytest.approx(w.sum(), rel=1e-12)
+    assert a.data["time"].sum() == pytest.approx(t[-1] - t[0], rel=1e-12)
+    assert a.equivalent("bending") == pytest.approx(ld.equivalent_load(f, w, 8.7), rel=1e-12)
+    fl = ld.flanks(t, f, w, exps)
+    for k, name in enumerate(("positive", "negative")):
+        for e in exps:
+            assert a.equivalent(e, k) == pytest.approx(fl[name][f"equivalent_{e}"], rel=1e-12)
+    # the bins hold their loads: each bin's mean load within its edges
+    d = a.data
+    for fk, lk, sk in zip(*np.nonzero(d["time"] > 0)):
+        mean = d["load_time"][fk, lk, sk] / d["time"][fk, lk, sk]
+        assert lk * a.load.h <= mean * (1 + 1e-12) and mean <= (lk + 1) * a.load.h * (1 + 1e-12)
+
+
+def test_report_equivalent_loads_from_the_spectra():
+    """The report's fatigue-equivalent tangential loads (overall and per flank) are those
+    of the load spectra collected chunk by chunk from the same analysis."""
+    from grmtool.schema import load_spec
+    from grmtool.sizing.report import build_report
+    from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
+    path = ROOT / "mechanisms" / "paper-3dof-sized.yaml"
+    mech = load_mechanism(path)
+    spec, lines = load_spec(path)
+    tr = duty_cycle([0, 0, 0], [Move([1.5, 0.6, -0.8], 0.8), Dwell(0.2), Move([-0.5, 0.2, 0.3], 0.6)],
+                    return_to_start=True, return_duration=0.7, rate_hz=2000)
+    r = inverse_dynamics(mech, tr.theta, tr.theta_d, tr.theta_dd, t=tr.t)
+    rep = build_report(spec, r, lines=lines, file=str(path)).data
+    for name, g in rep["gears"].items():
+        st = g["settings"]
+        col = SpectraCollector(mech, {"bending": st["bending_exponent"]["value"],
+                                      "contact": st["contact_exponent"]["value"]})
+        for sl in np.array_split(np.arange(r.samples), 5):
+            col.add(take(r, sl))
+        eq = col.gear_equivalents()[name]
+        lo = g["loads"]
+        for e in ("bending", "contact"):
+            assert eq[f"equivalent_{e}"] == pytest.approx(lo["tangential"][f"equivalent_{e}"],
+                                                          rel=1e-12)
+            for fl in ("positive", "negative"):
+                want = lo["flanks"][fl][f"equivalent_{e}"]
+                got = eq["flanks"][fl][f"equivalent_{e}"]
+                assert (got is None and (want is None or not np.isfinite(want))) or \
+                    got == pytest.approx(want, rel=1e-12), (name, e, fl, got, want)
