@@ -218,6 +218,7 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
     ``tables``: a :class:`grmtool.sink.TableOptions` (which tables, thinned, precision,
     summary only); ``spectra``: write the load spectra (:mod:`grmtool.spectra`).
     """
+    from .parallel import prefetch, threads
     from .results import disagreement
     from .sink import AnalysisSink
     from .trajectory.stream import CHUNK_ROWS, iter_trajectory
@@ -230,6 +231,8 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
                              angle_unit=angle_unit, space=space,
                              actuator_names=mech.actuator_names, structure_matrix=mech.A,
                              chunk_rows=chunk_rows)
+    if threads() > 1:
+        chunks = prefetch(chunks)        # read the next chunk while this one is analysed
     from .spectra import SpectraCollector
     collector = SpectraCollector(mech) if spectra else None
     with AnalysisSink(out, fmt=out_format, plots=plots, force=force, tables=tables,

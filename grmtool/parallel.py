@@ -114,3 +114,21 @@ def run_compiled_threads(mech, theta, theta_d, theta_dd, load_force=None, load_m
         return run_compiled(mech, theta, theta_d, theta_dd, load_force, load_moment,
                             engine="compiled")
     return out
+
+
+def prefetch(iterator):
+    """Yield the items of ``iterator``, reading the next one in a background thread while
+    the caller works on the current one (reading a chunk of a trajectory file overlaps
+    the analysis of the one before); an error of the iterator is raised in order."""
+    it = iter(iterator)
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="grmtool-read") as ex:
+        fut = ex.submit(next, it, _END)
+        while True:
+            item = fut.result()
+            if item is _END:
+                return
+            fut = ex.submit(next, it, _END)
+            yield item
+
+
+_END = object()

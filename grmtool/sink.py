@@ -83,9 +83,9 @@ class _Peaks:
         """``block`` (columns, samples), contiguous rows."""
         if block.size == 0:
             return
-        k = np.argmax(np.abs(block), axis=1)
+        from .streamstats import block_peaks
+        k, sumsq = block_peaks(block)
         peaks = np.abs(block[np.arange(len(names)), k])
-        sumsq = np.einsum("ij,ij->i", block, block)
         for c, name in enumerate(names):
             v = float(peaks[c])
             if v > self.peak.get(name, -1.0):
@@ -110,6 +110,13 @@ class _Thinned:
 
     def add(self, r: Results) -> None:
         from .results import take
+        # a long chunk: thin what is kept so far first, so as not to copy all of this one
+        while r.samples > 2 * self.points * self.stride:
+            if self.parts:
+                merged = concatenate(self.parts)
+                self.parts = [take(merged, np.arange(0, merged.samples, 2))]
+                self.kept = self.parts[0].samples
+            self.stride *= 2
         first = (-self.offset) % self.stride
         idx = np.arange(first, r.samples, self.stride)
         self.offset += r.samples
@@ -162,6 +169,8 @@ class AnalysisSink:
         self.summary: dict | None = None
         self.tables = tables or TableOptions()
         self.spectra = spectra          # a grmtool.spectra.SpectraCollector, or None
+        self._spectra_pool = None
+        self._spectra_jobs: list = []
 
     def __enter__(self):
         if self.stage:
@@ -171,6 +180,9 @@ class AnalysisSink:
         return self
 
     def __exit__(self, *exc):
+        if self._spectra_pool is not None:
+            self._spectra_pool.shutdown(wait=True, cancel_futures=True)
+            self._spectra_pool = None
         for w in self._writers.values():
             try:
                 w.close()
@@ -223,11 +235,14 @@ class AnalysisSink:
         self._samples += r.samples
         if r.samples:
             self._t1 = float(r.t[-1])
+        bearing_cols = None
         for name, builder in TABLES.items():
             write = name in self.tables.tables
             if not write and name not in self._peaks:
                 continue
             cols = builder(r)
+            if name == "bearings":
+                bearing_cols = cols
             if not cols and name == "joints":
                 continue
             names = list(cols)
@@ -249,10 +264,33 @@ class AnalysisSink:
         if self.plots:
             self._thin.add(r)
         if self.spectra is not None:
-            self.spectra.add(r)
+            self._spectra_add(r, bearing_cols)
+
+    def _spectra_add(self, r: Results, bearing_cols) -> None:
+        """The spectra of a chunk, in a background thread when there are threads to spare
+        (in order: one worker; its numpy and compiled parts release the GIL)."""
+        from .parallel import threads
+        if threads() < 2:
+            self.spectra.add(r, bearing_cols)
+            return
+        if self._spectra_pool is None:
+            from concurrent.futures import ThreadPoolExecutor
+            self._spectra_pool = ThreadPoolExecutor(1, thread_name_prefix="grmtool-spectra")
+        self._spectra_jobs.append(self._spectra_pool.submit(self.spectra.add, r, bearing_cols))
+        while len(self._spectra_jobs) > 2:        # bounded memory: at most two chunks queued
+            self._spectra_jobs.pop(0).result()
+
+    def _spectra_wait(self) -> None:
+        for job in self._spectra_jobs:
+            job.result()
+        self._spectra_jobs = []
+        if self._spectra_pool is not None:
+            self._spectra_pool.shutdown()
+            self._spectra_pool = None
 
     def finish(self, extra: dict | None = None) -> dict:
         """Write summary.json (and the plots); returns the summary."""
+        self._spectra_wait()
         r = self._first
         if r is None:
             raise OutputError("no samples to write", file=str(self.target))

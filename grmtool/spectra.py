@@ -172,20 +172,16 @@ class _Ldd:
                       "x2": 0.0 if x2 is None else float(abs(x2[-1]))}
 
     def _deposit(self, fl, il, is_, wt, wq, mag, spd, x1, x2) -> None:
-        flat = (fl * LOAD_BINS + il) * SPEED_BINS + is_
+        from .streamstats import deposit
+        flat = ((fl * LOAD_BINS + il) * SPEED_BINS + is_).astype(np.int64)
+        names = self._names()
         size = self.flanks * LOAD_BINS * SPEED_BINS
-
-        def acc(key, weights):
-            self.data[key] += np.bincount(flat, weights, minlength=size).reshape(
-                self.data[key].shape)
-        acc("time", wt)
-        acc("revolutions", wq)
-        acc("load_time", wt * mag)
-        acc("speed_time", wt * spd)
-        acc("x1_time", wt * x1)
-        acc("x2_time", wt * x2)
-        for k, e in self.exponents.items():
-            acc(f"sum_p_{k}", wq * mag ** e)
+        out = np.zeros((len(names), size))
+        f64 = (lambda a: np.ascontiguousarray(a, dtype=np.float64))
+        deposit(flat, f64(wt), f64(wq), f64(mag), f64(spd), f64(x1), f64(x2),
+                list(self.exponents.values()), out)
+        for row, key in enumerate(names):
+            self.data[key] += out[row].reshape(self.data[key].shape)
 
     # ------------------------------------------------------------------ results
     def equivalent(self, exponent_key: str, flank: int | None = None) -> float:
@@ -321,7 +317,9 @@ class SpectraCollector:
         self.rain = {name: Rainflow() for name in gs.names}
         self.bearings = {name: _Ldd(BEARING_EXPONENTS, 1) for name in mech.joint_names}
 
-    def add(self, r) -> None:
+    def add(self, r, bearing: dict | None = None) -> None:
+        """One chunk of Results; ``bearing``: its bearing columns if already computed
+        (``<joint>.radial``, ``.axial``, ``.tilt``, as :func:`grmtool.output.bearing_columns`)."""
         if r.joint_angle is None or r.samples == 0:
             return
         gs = self.mech.gears
@@ -331,10 +329,12 @@ class SpectraCollector:
             f = r.tangential[name]
             self.gears[name].add(r.t, f, qd @ gs.rotation_j[u], q @ gs.rotation_j[u])
             self.rain[name].add(f)
-        b = r.bearing
+        if bearing is None:
+            from .output import bearing_columns
+            bearing = bearing_columns(r)
         for j, name in enumerate(self.mech.joint_names):
-            self.bearings[name].add(r.t, b[name]["radial"], qd[:, j], q[:, j],
-                                    b[name]["axial"], b[name]["tilt"])
+            self.bearings[name].add(r.t, bearing[f"{name}.radial"], qd[:, j], q[:, j],
+                                    bearing[f"{name}.axial"], bearing[f"{name}.tilt"])
 
     def gear_equivalents(self) -> dict:
         """Equivalent tangential loads from the spectra, overall and per flank (N; None

@@ -1,0 +1,74 @@
+"""Compiled one-pass reductions for the streamed summary and the load spectra (numba,
+``nogil=True``; numpy fallbacks give the same quantities when numba is missing).
+
+- :func:`block_peaks`: per row of a (columns, samples) block, the index of the largest
+  |value| (the first, as :func:`numpy.argmax`) and the sum of squares.
+- :func:`deposit`: the bin sums of :class:`grmtool.spectra._Ldd` in one pass.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+try:
+    from numba import njit
+    HAVE_NUMBA = True
+except ImportError:                      # pragma: no cover - numba is a dependency
+    HAVE_NUMBA = False
+
+if HAVE_NUMBA:
+    @njit(cache=True, nogil=True)
+    def _block_peaks(block, k, sumsq):
+        C, N = block.shape
+        for c in range(C):
+            best = -1.0
+            at = 0
+            s = 0.0
+            for i in range(N):
+                v = block[c, i]
+                a = abs(v)
+                if a > best:
+                    best = a
+                    at = i
+                s += v * v
+            k[c] = at
+            sumsq[c] = s
+
+    @njit(cache=True, nogil=True)
+    def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):
+        # out rows: time, revolutions, load*time, speed*time, x1*time, x2*time, then
+        # revolutions * mag**p for each exponent
+        for i in range(flat.shape[0]):
+            b = flat[i]
+            t = wt[i]
+            q = wq[i]
+            m = mag[i]
+            out[0, b] += t
+            out[1, b] += q
+            out[2, b] += t * m
+            out[3, b] += t * spd[i]
+            out[4, b] += t * x1[i]
+            out[5, b] += t * x2[i]
+            for e in range(exps.shape[0]):
+                out[6 + e, b] += q * m ** exps[e]
+
+
+def block_peaks(block: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(index of max |value| per row, sum of squares per row) of a (C, N) block."""
+    if HAVE_NUMBA:
+        k = np.empty(block.shape[0], np.int64)
+        s = np.empty(block.shape[0])
+        _block_peaks(np.ascontiguousarray(block), k, s)
+        return k, s
+    return np.argmax(np.abs(block), axis=1), np.einsum("ij,ij->i", block, block)
+
+
+def deposit(flat, wt, wq, mag, spd, x1, x2, exps, out) -> None:
+    """Add one chunk's weights to the bin sums ``out`` (6 + len(exps), bins)."""
+    if HAVE_NUMBA:
+        _deposit(flat, wt, wq, mag, spd, x1, x2, np.asarray(exps, dtype=np.float64), out)
+        return
+    size = out.shape[1]
+    for row, w in enumerate((wt, wq, wt * mag, wt * spd, wt * x1, wt * x2)):
+        out[row] += np.bincount(flat, w, minlength=size)
+    for e, p in enumerate(exps):
+        out[6 + e] += np.bincount(flat, wq * mag ** p, minlength=size)
