@@ -16,7 +16,9 @@ on all of them alike; the calls into new arrays run back to back, see ``new_memo
 - Pinocchio rneaInParallel(1, ModelPool(model, 1), q, v, a, tau) on the mechanism's
   spanning tree (torques only), with (nv, N) Fortran-ordered arrays;
 - Pinocchio rnea called once per sample from a Python loop.
-Prints ratios against the issue's targets, and the peak resident memory. Pinning to one
+Prints ratios against the issue's targets, and the peak resident memory. The last table
+runs grmtool's full loads in threads over samples (``--threads 1,2``) and
+rneaInParallel at the same thread counts, in the same run (do not pin it to one core). Pinning to one
 core: run under ``taskset -c 0`` for the issue's "one core" (the script sets numba and
 BLAS to one thread).
 """
@@ -64,6 +66,8 @@ def main() -> None:
     ap.add_argument("--mechanism", default=str(ROOT / "mechanisms" / "paper-3dof.yaml"))
     ap.add_argument("--samples", type=int, default=1_000_000)
     ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--threads", default="1,2",
+                    help="thread counts of the last table (grmtool and rneaInParallel)")
     args = ap.parse_args()
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # before numpy: one core
@@ -72,6 +76,8 @@ def main() -> None:
     import pinocchio as pin
     from pin_tree import build_tree
 
+    from grmtool.parallel import set_threads
+    set_threads(1)                      # the first table: one thread
     mech = grmtool.load_mechanism(args.mechanism)
     tree = build_tree(args.mechanism)
     N, n = args.samples, mech.n_primary
@@ -147,8 +153,38 @@ def main() -> None:
           f" {new_memory(shape, 0.0):.3f} s back to back, {new_memory(shape, 3.0):.3f} s after"
           f" 3 s idle (a virtual machine may hand freed memory back to its host, which then"
           f" faults it in anew)")
+    thread_table(mech, ID, q, qd, qdd, pin, tree, Q, V, A, TAU, N,
+                 [int(k) for k in args.threads.split(",")], args.repeat)
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak resident memory: {rss:,.0f} MB")
+
+
+def thread_table(mech, ID, q, qd, qdd, pin, tree, Q, V, A, TAU, N, counts, repeat) -> None:
+    """grmtool's full loads (generated kernel, threads over samples, grmtool.parallel,
+    new outputs) and Pinocchio's rneaInParallel at the same thread counts, interleaved
+    rounds."""
+    from grmtool.parallel import set_threads
+    pools = {k: pin.ModelPool(tree.model, k) for k in counts}
+
+    def grm(k):
+        set_threads(k)
+        ID(mech, q, qd, qdd, engine="generated")
+    fns = {}
+    for k in counts:
+        fns[f"grmtool {k}"] = (lambda k=k: grm(k))
+        fns[f"pin {k}"] = (lambda k=k: pin.rneaInParallel(k, pools[k], Q, V, A, TAU))
+    t = best_of(fns, repeat)
+    set_threads(1)
+    print(f"threads (os.sched_getaffinity: {len(os.sched_getaffinity(0))} cores;"
+          f" load average {os.getloadavg()[0]:.1f}):")
+    print(f"| threads | grmtool full loads [samples/s] | rneaInParallel [samples/s] | ratio |")
+    print("|---:|---:|---:|---:|")
+    for k in counts:
+        g, p = N / t[f"grmtool {k}"], N / t[f"pin {k}"]
+        print(f"| {k} | {g:,.0f} | {p:,.0f} | {g / p:.2f}x |")
+    k0, k1 = counts[0], counts[-1]
+    print(f"speed-up {k0} -> {k1} threads: grmtool {t[f'grmtool {k0}'] / t[f'grmtool {k1}']:.2f}x"
+          f" (target 1.8x), rneaInParallel {t[f'pin {k0}'] / t[f'pin {k1}']:.2f}x")
 
 
 if __name__ == "__main__":
