@@ -208,7 +208,7 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
                  plots: bool = True, force: bool = False, angle_unit: str = "rad",
                  space: str = "joints", chunk_rows: int | None = None, progress=None,
                  profile: bool = False, extra_summary: dict | None = None,
-                 tables=None, spectra: bool = False) -> dict:
+                 tables=None, spectra: bool = False, stage: bool = True) -> dict:
     """Stream a trajectory file through the inverse dynamics into an analysis folder.
 
     Memory is bounded by the chunk size, whatever the trajectory's length. Returns the
@@ -216,7 +216,8 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
     chunk and the largest relative disagreement is recorded; with ``profile``, the time of
     each stage (load, kinematics, step 1, step 2, write) is recorded under "profile".
     ``tables``: a :class:`grmtool.sink.TableOptions` (which tables, thinned, precision,
-    summary only); ``spectra``: write the load spectra (:mod:`grmtool.spectra`).
+    summary only); ``spectra``: write the load spectra (:mod:`grmtool.spectra`);
+    ``stage=False``: write into ``out``, an existing (already staged) folder.
     """
     from .parallel import prefetch, threads
     from .results import disagreement
@@ -236,7 +237,7 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
     from .spectra import SpectraCollector
     collector = SpectraCollector(mech) if spectra else None
     with AnalysisSink(out, fmt=out_format, plots=plots, force=force, tables=tables,
-                      spectra=collector) as sink:
+                      spectra=collector, stage=stage) as sink:
         while True:
             tic = time.perf_counter()
             traj = next(chunks, None)

@@ -149,7 +149,7 @@ def schema():
 @_user_errors
 def analyze(
     mechanism: Annotated[Path, typer.Argument(help="Mechanism file (YAML).")],
-    trajectory: Annotated[Path, typer.Argument(help="Trajectory file (CSV, or Parquet by its .parquet ending).")],
+    trajectory: Annotated[Path, typer.Argument(help="Trajectory file (CSV, or Parquet by its .parquet ending), or a duty-cycle file (YAML: several motions with shares).")],
     out: Annotated[Path, typer.Option("--out", help="Output folder (written whole or not at all).")],
     method: Annotated[MethodChoice, typer.Option(help="Inverse-dynamics method.")] = MethodChoice.two_step,
     verify: Annotated[bool, typer.Option("--verify", help="Run the other method too and print the largest disagreement.")] = False,
@@ -181,6 +181,11 @@ def analyze(
     _set_threads(threads)
     check_target(out, force=force)       # refuse before a long run, not after it
     mech = load_mechanism(mechanism)
+    from ..mixture import is_mixture_file
+    if is_mixture_file(trajectory):      # a duty-cycle file: several motions with shares
+        _analyze_mixture(mech, trajectory, out, force, not no_plots, format, method.value,
+                         table_opts, spectra)
+        return
     in_format = trajectory_format(trajectory)
     out_format = (format.value if format is not None else in_format)
     load_time = time.perf_counter() - tic
@@ -202,6 +207,25 @@ def analyze(
         prof["load"] += load_time
         profile_table(prof, summary["samples"], time.perf_counter() - tic, con)
     con.print(f"results written to {out}/", markup=False)
+
+
+def _analyze_mixture(mech, path, out, force, plots, fmt, method, table_opts, spectra) -> None:
+    from ..mixture import analyze_mixture
+    summary = _with_progress(
+        lambda cb: analyze_mixture(mech, path, out, force=force, plots=plots,
+                                   out_format=fmt.value if fmt is not None else None,
+                                   method=method, tables=table_opts, spectra=spectra,
+                                   progress=cb), 0, "analysing")
+    con = _console()
+    for w in mech.warnings:
+        con.print(f"warning: {w}", markup=False)
+    for m in summary["motions"]:
+        con.print(f"{m['name']}: share {m['share']:g}, {m['samples']} samples,"
+                  f" {m['duration']:g} s -> {out}/{m['folder']}/", markup=False)
+    from .render import analysis_summary
+    analysis_summary(summary, con, None)
+    con.print(f"results written to {out}/ (one folder per motion; summary.json: peaks over"
+              f" all motions)", markup=False)
 
 
 def _set_threads(threads: Optional[int]) -> None:

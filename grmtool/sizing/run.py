@@ -46,6 +46,11 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     mech = compile_mechanism(spec, lines, str(mechanism))
     inputs = {"mechanism": str(mechanism)}
     config.check(spec, lines, str(mechanism))     # before a long run, not after it
+    from ..mixture import is_mixture_file
+    if trajectory is not None and is_mixture_file(trajectory):
+        rep = _mixture_report(mech, spec, lines, mechanism, trajectory, target, inputs, plots,
+                              force, runner)
+        return ReportRun(rep, target)
     if trajectory is not None:
         res = runner(lambda cb: _analyze(mech, trajectory, angle_unit, space, cb), 0,
                      "analysing")
@@ -62,6 +67,26 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
         else:
             write_report(rep, target, plots=plots, force=force)
     return ReportRun(rep, target)
+
+
+def _mixture_report(mech, spec, lines, mechanism, path, target, inputs, plots, force, runner):
+    """Size over a duty-cycle file's mixture of motions by Miner's rule
+    (:func:`grmtool.mixture.mixture_results`); the report folder holds the report only
+    (each motion's analysis: ``grmtool analyze`` with the duty-cycle file)."""
+    from ..mixture import mixture_results, read_mixture
+    motions = read_mixture(path)
+    res, info = runner(lambda cb: mixture_results(
+        mech, motions, lambda m: _analyze(mech, m.trajectory, m.angle_unit, m.space)), 0,
+        "analysing")
+    inputs.update({"duty_cycle_file": str(path), "mixture": info})
+    rep = build_report(spec, res, lines=lines, file=str(mechanism), inputs=inputs)
+    rep.data["warnings"].append(
+        "a mixture of motions: lives and equivalent loads by Miner's rule over the shares of"
+        " operating time; peak times (peak_at) and bearing oscillation amplitudes are those of"
+        " the equivalent cycle, each motion's time and rotation scaled by its share"
+        " (docs/sizing.md)")
+    write_report(rep, target, plots=plots, force=force)
+    return rep
 
 
 def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None):
