@@ -124,3 +124,15 @@ def test_cli_motion_file_and_errors(tmp_path):
     line = error_line(run("trajectory", PAPER, "--out", tmp_path / "x.csv"))
     assert "--end" in line
     assert not (tmp_path / "x.csv").exists()
+
+
+def test_the_documented_motion_file_is_an_out_dwell_back_cycle(tmp_path):
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "formats.md").read_text()
+    block = doc.split("## Motion file", 1)[1].split("```yaml\n", 1)[1].split("```", 1)[0]
+    f = tmp_path / "m.yaml"
+    f.write_text(block)
+    tr = motion_trajectory(read_motion_file(f, NAMES))
+    np.testing.assert_array_equal(tr.theta[-1], tr.theta[0])        # back at the start
+    k = tr.t.size // 2
+    np.testing.assert_allclose(tr.theta[:k + 1], tr.theta[k:2 * k + 1], atol=1e-15)  # twice
+    assert np.any(np.all(tr.theta_d == 0, axis=1)[10:-10])           # the dwell
