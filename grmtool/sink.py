@@ -79,13 +79,17 @@ class _Peaks:
         self.sumsq: dict[str, float] = {}
         self.count = 0
 
-    def add(self, t: np.ndarray, names: list[str], block: np.ndarray) -> None:
-        """``block`` (columns, samples), contiguous rows."""
-        if block.size == 0:
+    def add(self, t: np.ndarray, names: list[str], block) -> None:
+        """``block`` (columns, samples), contiguous rows, or a list of 1-D columns."""
+        if len(t) == 0:
             return
-        from .streamstats import block_peaks
-        k, sumsq = block_peaks(block)
-        peaks = np.abs(block[np.arange(len(names)), k])
+        from .streamstats import block_peaks, column_peaks
+        if isinstance(block, list):
+            k, sumsq = column_peaks(block)
+            peaks = np.array([abs(float(y[i])) for y, i in zip(block, k)])
+        else:
+            k, sumsq = block_peaks(block)
+            peaks = np.abs(block[np.arange(len(names)), k])
         for c, name in enumerate(names):
             v = float(peaks[c])
             if v > self.peak.get(name, -1.0):
@@ -246,11 +250,13 @@ class AnalysisSink:
             if not cols and name == "joints":
                 continue
             names = list(cols)
+            if not write:               # peaks only: from the columns, no block copied
+                self._peaks[name].add(r.t, names, list(cols.values()))
+                continue
             block = np.empty((len(names), r.samples))
             for c, y in enumerate(cols.values()):
                 block[c] = y
-            if write:
-                self._write(name, r.t, names, block)
+            self._write(name, r.t, names, block)
             if name in self._peaks:
                 self._peaks[name].add(r.t, names, block)
         self._res["power"] = max(self._res["power"], float(np.abs(r.power_residual).max(initial=0)))

@@ -34,6 +34,20 @@ if HAVE_NUMBA:
             sumsq[c] = s
 
     @njit(cache=True, nogil=True)
+    def _column_peak(y):
+        best = -1.0
+        at = 0
+        s = 0.0
+        for i in range(y.shape[0]):
+            v = y[i]
+            a = abs(v)
+            if a > best:
+                best = a
+                at = i
+            s += v * v
+        return at, s
+
+    @njit(cache=True, nogil=True)
     def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):
         # out rows: time, revolutions, load*time, speed*time, x1*time, x2*time, then
         # revolutions * mag**p for each exponent
@@ -60,6 +74,18 @@ def block_peaks(block: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         _block_peaks(np.ascontiguousarray(block), k, s)
         return k, s
     return np.argmax(np.abs(block), axis=1), np.einsum("ij,ij->i", block, block)
+
+
+def column_peaks(columns: list) -> tuple[np.ndarray, np.ndarray]:
+    """As :func:`block_peaks` for a list of 1-D arrays (no block copied); the same
+    numbers as :func:`block_peaks` of the stacked block."""
+    if not HAVE_NUMBA:
+        return block_peaks(np.array(columns))
+    k = np.empty(len(columns), np.int64)
+    s = np.empty(len(columns))
+    for c, y in enumerate(columns):
+        k[c], s[c] = _column_peak(np.asarray(y, dtype=np.float64))
+    return k, s
 
 
 def deposit(flat, wt, wq, mag, spd, x1, x2, exps, out) -> None:

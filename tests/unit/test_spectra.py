@@ -105,3 +105,16 @@ def test_report_equivalent_loads_from_the_spectra():
                 got = eq["flanks"][fl][f"equivalent_{e}"]
                 assert (got is None and (want is None or not np.isfinite(want))) or \
                     got == pytest.approx(want, rel=1e-12), (name, e, fl, got, want)
+
+
+def test_column_and_block_peaks_agree():
+    from grmtool.streamstats import block_peaks, column_peaks
+    rng = np.random.default_rng(9)
+    block = rng.normal(size=(5, 1001))
+    block[2, 10] = block[2, 20] = 9.0           # a tie: the first, as numpy.argmax
+    block[3] = 0.0
+    k1, s1 = block_peaks(block)
+    k2, s2 = column_peaks(list(block))
+    assert k1.tolist() == k2.tolist() == np.argmax(np.abs(block), axis=1).tolist()
+    assert np.array_equal(s1, s2)
+    np.testing.assert_allclose(s1, np.einsum("ij,ij->i", block, block), rtol=1e-13)
