@@ -37,7 +37,8 @@ def _as_samples(name: str, x, n: int) -> np.ndarray:
 
 def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
                      load_force=None, load_moment=None, method: Method = "two-step",
-                     rates_derived: bool = False, engine: Engine = "auto") -> Results:
+                     rates_derived: bool = False, engine: Engine = "auto",
+                     buffers=None) -> Results:
     """Motor torques, mesh forces and joint reactions over N samples.
 
     theta, theta_d, theta_dd: (N, n) primary joint variables (rad, rad/s, rad/s²), chain
@@ -47,6 +48,8 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     mechanism, see :mod:`grmtool.dynamics.generated`), "compiled" (numba: one generic
     kernel for every mechanism) or "numpy" (the reference implementation); "auto" takes
     a compiled one when numba is installed (see :func:`compiled_kernel`).
+    buffers: a :class:`grmtool.parallel.BufferRing` whose output arrays the generated
+    kernel may reuse (streaming: the Results then live only until the ring comes round).
     """
     n = mech.n_primary
     theta = _as_samples("theta", theta, n)
@@ -62,7 +65,7 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     from .dynamics.fast import HAVE_NUMBA
     if method == "two-step" and engine != "numpy" and (HAVE_NUMBA or engine != "auto"):
         return _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                                  rates_derived, engine)
+                                  rates_derived, engine, buffers)
     timings = {}
     tic = time.perf_counter()
     motion = link_motion(mech, theta, theta_d, theta_dd)
@@ -139,10 +142,11 @@ def run_compiled(mech: Mechanism, theta, theta_d, theta_dd, load_force=None, loa
 
 
 def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                       rates_derived, engine: Engine) -> Results:
+                       rates_derived, engine: Engine, buffers=None) -> Results:
     from .parallel import run_compiled_threads
     tic = time.perf_counter()
-    o = run_compiled_threads(mech, theta, theta_d, theta_dd, load_force, load_moment, engine)
+    o = run_compiled_threads(mech, theta, theta_d, theta_dd, load_force, load_moment, engine,
+                             buffers=buffers)
     elapsed = time.perf_counter() - tic
     acts, pairs = mech.actuator_names, mech.gears.names
     xi, speed = o["motor_torque"], o["motor_speed"]
@@ -234,6 +238,11 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
                              chunk_rows=chunk_rows)
     if threads() > 1:
         chunks = prefetch(chunks)        # read the next chunk while this one is analysed
+    # output arrays reused from chunk to chunk (no page faults for new memory): the sink
+    # copies what it keeps, and the spectra thread holds at most SPECTRA_QUEUE chunks
+    from .parallel import BufferRing
+    from .sink import SPECTRA_QUEUE
+    ring = BufferRing(SPECTRA_QUEUE + 2)
     from .spectra import SpectraCollector
     collector = SpectraCollector(mech) if spectra else None
     with AnalysisSink(out, fmt=out_format, plots=plots, force=force, tables=tables,
@@ -247,7 +256,8 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
             tic = time.perf_counter()
             r = inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
                                  load_force=traj.load_force, load_moment=traj.load_moment,
-                                 method=method, rates_derived=traj.rates_derived)
+                                 method=method, rates_derived=traj.rates_derived,
+                                 buffers=ring)
             elapsed = time.perf_counter() - tic
             if profile:
                 if method == "two-step" and r.timings.keys() == {"dynamics"}:

@@ -80,21 +80,48 @@ def run_split(fn, n_samples: int, n_threads: int | None = None) -> list:
     return list(_pool(len(parts)).map(fn, parts))
 
 
+class BufferRing:
+    """``size`` output buffers of the generated kernel, handed out in turn: a stream of
+    chunks reuses memory that is already mapped instead of faulting in new pages for
+    every chunk. A buffer is overwritten ``size`` calls after it was handed out."""
+
+    def __init__(self, size: int):
+        self.size = size
+        self.buffers: list = []
+        self.next = 0
+
+    def get(self, mech, N: int) -> dict:
+        from .dynamics import generated
+        if len(self.buffers) < self.size:
+            self.buffers.append(generated.new_outputs(mech, N))
+            return self.buffers[-1]
+        k = self.next
+        self.next = (k + 1) % self.size
+        b = self.buffers[k]
+        if b["_O"].shape[1] != N:
+            b = self.buffers[k] = generated.new_outputs(mech, N)
+        return b
+
+
 def run_compiled_threads(mech, theta, theta_d, theta_dd, load_force=None, load_moment=None,
-                         engine="auto", stop: int = 3, n_threads: int | None = None) -> dict:
-    """:func:`grmtool.analysis.run_compiled` with the generated kernel in threads."""
+                         engine="auto", stop: int = 3, n_threads: int | None = None,
+                         buffers: BufferRing | None = None) -> dict:
+    """:func:`grmtool.analysis.run_compiled` with the generated kernel in threads (and its
+    outputs in a buffer of ``buffers`` when given)."""
     from .analysis import compiled_kernel, run_compiled
     n = n_threads or threads()
     N = len(theta)
     has_lf, has_lm = load_force is not None, load_moment is not None
-    if (n <= 1 or N < 2 * MIN_PART or stop != 3
-            or compiled_kernel(mech, N, has_lf, has_lm, engine) != "generated"):
+    generated_kernel = compiled_kernel(mech, N, has_lf, has_lm, engine) == "generated"
+    if buffers is not None and generated_kernel and stop == 3 and N >= 2 * MIN_PART:
+        n = max(n, 1)
+    elif (n <= 1 or N < 2 * MIN_PART or stop != 3 or not generated_kernel):
         return run_compiled(mech, theta, theta_d, theta_dd, load_force, load_moment, engine,
                             stop=stop)
     from .dynamics import generated
     from .dynamics.fast import _quiet_stderr
     kernel = generated._load(generated._source(mech, has_lf, has_lm, stop))
-    out = generated.new_outputs(mech, N)
+    out = buffers.get(mech, N) if buffers is not None else generated.new_outputs(mech, N)
     O = out["_O"]
     th = np.ascontiguousarray(theta, dtype=np.float64)
     thd = np.ascontiguousarray(theta_d, dtype=np.float64)

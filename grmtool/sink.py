@@ -34,6 +34,9 @@ TABLES = {
 }
 SUMMARY_GROUPS = {"actuators": "actuators", "gears": "gears", "bearings": "bearings"}
 PLOT_POINTS = 20_000
+#: chunks the spectra thread may hold besides the one being added (bounded memory; the
+#: buffer ring of grmtool.analysis.analyze_file is sized from it)
+SPECTRA_QUEUE = 2
 
 
 class TableOptions:
@@ -283,7 +286,7 @@ class AnalysisSink:
             from concurrent.futures import ThreadPoolExecutor
             self._spectra_pool = ThreadPoolExecutor(1, thread_name_prefix="grmtool-spectra")
         self._spectra_jobs.append(self._spectra_pool.submit(self.spectra.add, r, bearing_cols))
-        while len(self._spectra_jobs) > 2:        # bounded memory: at most two chunks queued
+        while len(self._spectra_jobs) > SPECTRA_QUEUE:   # bounded memory
             self._spectra_jobs.pop(0).result()
 
     def _spectra_wait(self) -> None:

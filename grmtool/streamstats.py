@@ -2,7 +2,8 @@
 ``nogil=True``; numpy fallbacks give the same quantities when numba is missing).
 
 - :func:`block_peaks`: per row of a (columns, samples) block, the index of the largest
-  |value| (the first, as :func:`numpy.argmax`) and the sum of squares.
+  |value| (the first, as :func:`numpy.argmax`) and the sum of squares (compensated:
+  accurate to a few ulps whatever the number of samples).
 - :func:`deposit`: the bin sums of :class:`grmtool.spectra._Ldd` in one pass.
 """
 from __future__ import annotations
@@ -23,29 +24,43 @@ if HAVE_NUMBA:
             best = -1.0
             at = 0
             s = 0.0
+            comp = 0.0
             for i in range(N):
                 v = block[c, i]
                 a = abs(v)
                 if a > best:
                     best = a
                     at = i
-                s += v * v
+                x = v * v                  # Neumaier's compensated sum
+                u = s + x
+                if abs(s) >= x:
+                    comp += (s - u) + x
+                else:
+                    comp += (x - u) + s
+                s = u
             k[c] = at
-            sumsq[c] = s
+            sumsq[c] = s + comp
 
     @njit(cache=True, nogil=True)
     def _column_peak(y):
         best = -1.0
         at = 0
         s = 0.0
+        comp = 0.0
         for i in range(y.shape[0]):
             v = y[i]
             a = abs(v)
             if a > best:
                 best = a
                 at = i
-            s += v * v
-        return at, s
+            x = v * v                      # Neumaier's compensated sum
+            u = s + x
+            if abs(s) >= x:
+                comp += (s - u) + x
+            else:
+                comp += (x - u) + s
+            s = u
+        return at, s + comp
 
     @njit(cache=True, nogil=True)
     def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):

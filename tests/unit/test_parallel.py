@@ -73,3 +73,53 @@ def test_threads_setting(monkeypatch):
     from grmtool.errors import GrmError
     with pytest.raises(GrmError, match="GRMTOOL_THREADS"):
         threads()
+
+
+def test_streamed_with_reused_buffers_equals_one_call(tmp_path):
+    """analyze_file reuses its output buffers from chunk to chunk (grmtool.parallel
+    .BufferRing) while the spectra thread still bins earlier chunks: the tables, summary
+    and spectra equal those of one in-memory call, written at once."""
+    import json
+    from grmtool.analysis import analyze_file
+    from grmtool.output import write_analysis_files
+    from grmtool.sink import AnalysisSink, TableOptions
+    from grmtool.spectra import SpectraCollector
+    from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
+    from grmtool.trajectory.motion import write_trajectory
+    mech = load_mechanism(MECH_DIR / "paper-3dof.yaml")
+    tr = duty_cycle([0, 0, 0], [Move([1.0, 0.5, -0.3], 0.9), Dwell(0.1)], return_to_start=True,
+                    return_duration=0.9, repeat=16, rate_hz=10_000)
+    assert tr.t.size > 6 * 45_000
+    path = tmp_path / "c.parquet"
+    write_trajectory(tr, path, mech.primary_joint_names)
+    set_threads(2)
+    try:
+        s1 = analyze_file(mech, path, tmp_path / "stream", out_format="parquet", plots=False,
+                          chunk_rows=45_000, spectra=True,
+                          tables=TableOptions(tables=["gears", "checks"]))
+    finally:
+        set_threads(None)
+    r = inverse_dynamics(mech, tr.theta, tr.theta_d, tr.theta_dd, t=tr.t, engine="generated")
+    (tmp_path / "whole").mkdir()
+    with AnalysisSink(tmp_path / "whole", fmt="parquet", plots=False, stage=False,
+                      tables=TableOptions(tables=["gears", "checks"]),
+                      spectra=SpectraCollector(mech)) as sink:
+        sink.add(r)
+        s2 = sink.finish()
+    import pyarrow.parquet as pq
+    for name in ("gears", "checks"):
+        a = pq.read_table(tmp_path / "stream" / f"{name}.parquet")
+        b = pq.read_table(tmp_path / "whole" / f"{name}.parquet")
+        assert a.column_names == b.column_names
+        for c in a.column_names:
+            assert np.array_equal(a.column(c).to_numpy(), b.column(c).to_numpy()), (name, c)
+    for group in ("actuators", "gears", "bearings"):
+        for col, v in s2[group].items():
+            assert s1[group][col]["peak"] == v["peak"] and s1[group][col]["at"] == v["at"]
+            assert s1[group][col]["rms"] == pytest.approx(v["rms"], rel=1e-12)
+    e1, e2 = s1["spectra"]["gears"], s2["spectra"]["gears"]
+    for pair in e2:
+        for k in ("equivalent_bending", "equivalent_contact"):
+            assert (e1[pair][k] is None and e2[pair][k] is None) or \
+                e1[pair][k] == pytest.approx(e2[pair][k], rel=1e-12)
+    assert s1["spectra"]["rainflow"] == s2["spectra"]["rainflow"]
