@@ -163,7 +163,7 @@ def analyze(
     every: Annotated[int, typer.Option("--every", help="Write every K-th sample to the tables (the summary, spectra and plots use every sample).")] = 1,
     precision: Annotated[str, typer.Option("--precision", help="double, or single: float32 tables.")] = "double",
     summary_only: Annotated[bool, typer.Option("--summary-only", help="Write no tables: only the summary, the load spectra and the plots.")] = False,
-    spectra: Annotated[bool, typer.Option("--spectra/--no-spectra", help="Write the load spectra (load duration distributions, rainflow counts).")] = True,
+    no_spectra: Annotated[bool, typer.Option("--no-spectra", help="Leave out the load spectra (load duration distributions, rainflow counts).")] = False,
     threads: Annotated[Optional[int], typer.Option("--threads", help="Threads for the kernels (default: all cores, or GRMTOOL_THREADS).")] = None,
 ):
     """Run the inverse dynamics over a trajectory and write load histories, checks,
@@ -184,7 +184,7 @@ def analyze(
     from ..mixture import is_mixture_file
     if is_mixture_file(trajectory):      # a duty-cycle file: several motions with shares
         _analyze_mixture(mech, trajectory, out, force, not no_plots, format, method.value,
-                         table_opts, spectra)
+                         table_opts, not no_spectra)
         return
     in_format = trajectory_format(trajectory)
     out_format = (format.value if format is not None else in_format)
@@ -196,7 +196,7 @@ def analyze(
                                 method=method.value, verify=verify, plots=not no_plots,
                                 force=force, angle_unit=angle_unit.value, space=space.value,
                                 progress=cb, profile=profile, extra_summary=extra,
-                                tables=table_opts, spectra=spectra),
+                                tables=table_opts, spectra=not no_spectra),
         _estimate_rows(trajectory, in_format), "analysing")
     con = _console()
     for w in mech.warnings:
@@ -356,7 +356,8 @@ def trajectory_cmd(
         try:
             traj = duty_cycle(a, segs, return_to_start=return_, return_duration=dur,
                               dwell_before_return=dwell, repeat=repeat, rate_hz=rate,
-                              return_profile=profile.value, **limits)
+                              return_profile=profile.value, joint_names=names,
+                              unit=angle_unit.value, **limits)
         except TrajectoryError as exc:      # name the option, not the API argument
             option = {"t_total": "--duration", "rate_hz": "--rate", "duration": "--duration",
                       "repeat": "--repeat", "dwell": "--dwell"}.get(exc.key)

@@ -112,7 +112,8 @@ def duty_cycle(start: Sequence[float], segments: Sequence[Move | Dwell], *,
                return_to_start: bool = False, return_duration: float | None = None,
                dwell_before_return: float = 0.0, repeat: int = 1, rate_hz: float = 1000.0,
                speed_limit=None, accel_limit=None, accel_fraction: float = 0.25,
-               return_profile: str = "quintic") -> Trajectory:
+               return_profile: str = "quintic", joint_names: Sequence[str] | None = None,
+               unit: str = "rad") -> Trajectory:
     """One trajectory through ``segments`` from ``start`` (n,) rad (joint variables
     without the D–H offset).
 
@@ -125,6 +126,7 @@ def duty_cycle(start: Sequence[float], segments: Sequence[Move | Dwell], *,
     speed_limit, accel_limit : per-joint limits (rad/s, rad/s²; one value for all, or n),
         used for moves without a duration and checked on moves with one.
     accel_fraction : the trapezoid's acceleration fraction for moves with a duration.
+    joint_names, unit : only for messages (the joints' names; "deg" states speeds in deg).
     """
     a = np.array(start, dtype=float).reshape(-1)
     n = a.size
@@ -192,10 +194,14 @@ def duty_cycle(start: Sequence[float], segments: Sequence[Move | Dwell], *,
             over_a = a_peak > accel * (1 + 1e-9)
             if np.any(over_v) or np.any(over_a):
                 j = int(np.argmax(over_v | over_a))
-                what = ("speed", v_peak[j], speed[j], "rad/s") if over_v[j] else \
-                    ("acceleration", a_peak[j], accel[j], "rad/s²")
+                deg = unit == "deg"
+                k = 180.0 / np.pi if deg else 1.0
+                what = ("speed", k * v_peak[j], k * speed[j], "deg/s" if deg else "rad/s") \
+                    if over_v[j] else ("acceleration", k * a_peak[j], k * accel[j],
+                                       "deg/s²" if deg else "rad/s²")
+                who = joint_names[j] if joint_names is not None else f"joint {j + 1}"
                 shortest, _ = shortest_duration(delta, seg.profile, speed, accel)
-                raise TrajectoryError(f"{where}: in {dur:g} s joint {j + 1} needs a peak "
+                raise TrajectoryError(f"{where}: in {dur:g} s {who} needs a peak "
                                       f"{what[0]} of {what[1]:.4g} {what[3]}, over its limit "
                                       f"{what[2]:.4g} {what[3]}; give at least {shortest:.4g} s or no "
                                       f"duration", key="duration")

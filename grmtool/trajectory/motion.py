@@ -39,6 +39,8 @@ class MotionSpec:
     start: np.ndarray
     segments: list
     options: dict
+    joint_names: list | None = None
+    unit: str = "rad"
 
 
 def _err(file: str, key: str, text: str) -> TrajectoryError:
@@ -158,7 +160,7 @@ def read_motion_file(path, joint_names: Sequence[str]) -> MotionSpec:
     if isinstance(rep, bool) or not isinstance(rep, int) or rep < 1:
         raise _err(file, "repeat", f"expected a whole number >= 1, got {rep!r}")
     opts["repeat"] = rep
-    return MotionSpec(start, segments, opts)
+    return MotionSpec(start, segments, opts, names, unit)
 
 
 def motion_trajectory(spec: MotionSpec, file: str | None = None) -> Trajectory:
@@ -166,7 +168,8 @@ def motion_trajectory(spec: MotionSpec, file: str | None = None) -> Trajectory:
     o = dict(spec.options)
     profile = o.pop("profile")
     try:
-        return duty_cycle(spec.start, spec.segments, return_profile=profile, **o)
+        return duty_cycle(spec.start, spec.segments, return_profile=profile,
+                          joint_names=spec.joint_names, unit=spec.unit, **o)
     except TrajectoryError as exc:
         if file is None or exc.file:
             raise

@@ -551,7 +551,7 @@ CASES: list[Case] = [
          "Give one angle per primary joint.",
          args=_cmd("trajectory", PAPER, "--out", "{out}", "--end", "10,20")),
     Case("trajectory-over-limit", CMD, lambda folder: None, "--duration", None,
-         ("needs a peak speed of 1.473 rad/s, over its limit 0.7854 rad/s",
+         ("waist needs a peak speed of 84.38 deg/s, over its limit 45 deg/s",
           "give at least 3.75 s or no --duration"),
          "`grmtool trajectory --duration` too short for --max-speed or --max-accel.",
          "Give a longer duration, or none: each move then takes the shortest time within the"
