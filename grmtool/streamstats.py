@@ -1,9 +1,10 @@
 """Compiled one-pass reductions for the streamed summary and the load spectra (numba,
 ``nogil=True``; numpy fallbacks give the same quantities when numba is missing).
 
-- :func:`block_peaks`: per row of a (columns, samples) block, the index of the largest
-  |value| (the first, as :func:`numpy.argmax`) and the sum of squares (compensated:
-  accurate to a few ulps whatever the number of samples).
+- :func:`block_peaks` / :func:`column_peaks`: per row of a (columns, samples) block (or
+  per column of a list), the index of the largest |value| (the first, as
+  :func:`numpy.argmax`) and the sum of squares (numpy's pairwise sum: a few ulps
+  whatever the number of samples).
 - :func:`deposit`: the bin sums of :class:`grmtool.spectra._Ldd` in one pass.
 """
 from __future__ import annotations
@@ -17,51 +18,6 @@ except ImportError:                      # pragma: no cover - numba is a depende
     HAVE_NUMBA = False
 
 if HAVE_NUMBA:
-    @njit(cache=True, nogil=True)
-    def _block_peaks(block, k, sumsq):
-        C, N = block.shape
-        for c in range(C):
-            best = -1.0
-            at = 0
-            s = 0.0
-            comp = 0.0
-            for i in range(N):
-                v = block[c, i]
-                a = abs(v)
-                if a > best:
-                    best = a
-                    at = i
-                x = v * v                  # Neumaier's compensated sum
-                u = s + x
-                if abs(s) >= x:
-                    comp += (s - u) + x
-                else:
-                    comp += (x - u) + s
-                s = u
-            k[c] = at
-            sumsq[c] = s + comp
-
-    @njit(cache=True, nogil=True)
-    def _column_peak(y):
-        best = -1.0
-        at = 0
-        s = 0.0
-        comp = 0.0
-        for i in range(y.shape[0]):
-            v = y[i]
-            a = abs(v)
-            if a > best:
-                best = a
-                at = i
-            x = v * v                      # Neumaier's compensated sum
-            u = s + x
-            if abs(s) >= x:
-                comp += (s - u) + x
-            else:
-                comp += (x - u) + s
-            s = u
-        return at, s + comp
-
     @njit(cache=True, nogil=True)
     def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):
         # out rows: time, revolutions, load*time, speed*time, x1*time, x2*time, then
@@ -81,25 +37,27 @@ if HAVE_NUMBA:
                 out[6 + e, b] += q * m ** exps[e]
 
 
+def _peak_and_sumsq(y: np.ndarray) -> tuple[int, float]:
+    """(index of the first largest |y|, Σ y²) of one column: numpy's SIMD max/min and
+    pairwise sum (a few ulps whatever the length), the argmax pass only on the column's
+    largest |value|."""
+    hi, lo = float(y.max()), float(y.min())
+    top = max(hi, -lo)
+    k = int(np.argmax(np.abs(y) == top))
+    return k, float(np.add.reduce(np.square(y)))
+
+
 def block_peaks(block: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(index of max |value| per row, sum of squares per row) of a (C, N) block."""
-    if HAVE_NUMBA:
-        k = np.empty(block.shape[0], np.int64)
-        s = np.empty(block.shape[0])
-        _block_peaks(np.ascontiguousarray(block), k, s)
-        return k, s
-    return np.argmax(np.abs(block), axis=1), np.einsum("ij,ij->i", block, block)
+    return column_peaks(list(block))
 
 
 def column_peaks(columns: list) -> tuple[np.ndarray, np.ndarray]:
-    """As :func:`block_peaks` for a list of 1-D arrays (no block copied); the same
-    numbers as :func:`block_peaks` of the stacked block."""
-    if not HAVE_NUMBA:
-        return block_peaks(np.array(columns))
+    """As :func:`block_peaks` for a list of 1-D arrays (no block copied)."""
     k = np.empty(len(columns), np.int64)
     s = np.empty(len(columns))
     for c, y in enumerate(columns):
-        k[c], s[c] = _column_peak(np.asarray(y, dtype=np.float64))
+        k[c], s[c] = _peak_and_sumsq(np.asarray(y, dtype=np.float64))
     return k, s
 
 
