@@ -77,7 +77,7 @@ def _as_samples(name: str, x, n: int) -> np.ndarray:
 def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
                      load_force=None, load_moment=None, method: Method = "two-step",
                      rates_derived: bool = False, engine: Engine = "auto",
-                     run_samples: int | None = None) -> Results:
+                     run_samples: int | None = None, buffers=None) -> Results:
     """Motor torques, mesh forces and joint reactions over N samples.
 
     theta, theta_d, theta_dd: (N, n) primary joint variables (rad, rad/s, rad/s²), chain
@@ -90,6 +90,8 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     compiled (see :func:`pick_engine`; ``run_samples``: the samples of the whole run this
     call is a part of, default N). The simultaneous method runs on numpy ("auto" or
     "numpy"). Unknown or invalid choices raise a ValueError listing the valid ones.
+    buffers: a :class:`grmtool.parallel.BufferRing` whose output arrays the generated
+    kernel may reuse (streaming: the Results then live only until the ring comes round).
     """
     check_engine(method, engine)
     n = mech.n_primary
@@ -107,7 +109,7 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
                          load_moment is not None, engine, method)
     if chosen != "numpy":
         r = _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                               rates_derived, "auto" if engine == "auto" else chosen)
+                               rates_derived, "auto" if engine == "auto" else chosen, buffers)
         if r is not None:
             return r
     timings = {}
@@ -193,9 +195,11 @@ def _generic_worth_it(samples: int) -> bool:
 
 
 def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                       rates_derived, engine: Engine) -> Results | None:
+                       rates_derived, engine: Engine, buffers=None) -> Results | None:
+    from .parallel import run_compiled_threads
     tic = time.perf_counter()
-    o = run_compiled(mech, theta, theta_d, theta_dd, load_force, load_moment, engine)
+    o = run_compiled_threads(mech, theta, theta_d, theta_dd, load_force, load_moment, engine,
+                             buffers=buffers)
     elapsed = time.perf_counter() - tic
     if o is None:
         return None
@@ -212,7 +216,8 @@ def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_momen
         joint_force=o["joint_force"], joint_moment=o["joint_moment"],
         kinetic_energy=o["kinetic_energy"], potential_energy=o["potential_energy"],
         power_residual=o["power_residual"], axial_residual=o["axial_residual"],
-        joint_angle=theta @ mech.G.T, joint_rate=theta_d @ mech.G.T,
+        # (J, n) @ (n, N), transposed: ten times faster than (N, n) @ (n, J) for small n
+        joint_angle=(mech.G @ theta.T).T, joint_rate=(mech.G @ theta_d.T).T,
         rates_derived=rates_derived, timings={"dynamics": elapsed})
 
 
@@ -264,7 +269,8 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
                  plots: bool = True, force: bool = False, angle_unit: str = "rad",
                  space: str = "joints", chunk_rows: int | None = None, progress=None,
                  profile: bool = False, extra_summary: dict | None = None,
-                 engine: Engine = "auto", expected_samples: int = 0) -> dict:
+                 engine: Engine = "auto", expected_samples: int = 0, tables=None,
+                 spectra: bool = False, stage: bool = True) -> dict:
     """Stream a trajectory file through the inverse dynamics into an analysis folder.
 
     Memory is bounded by the chunk size, whatever the trajectory's length. Returns the
@@ -273,7 +279,11 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
     each stage (load, compile/cache load, kinematics, step 1, step 2, write) is recorded
     under "profile". ``engine``: see :func:`inverse_dynamics`; "auto" decides by
     ``expected_samples`` (the file's, estimated) and the samples read so far.
+    ``tables``: a :class:`grmtool.sink.TableOptions` (which tables, thinned, precision,
+    summary only); ``spectra``: write the load spectra (:mod:`grmtool.spectra`);
+    ``stage=False``: write into ``out``, an existing (already staged) folder.
     """
+    from .parallel import prefetch, threads
     from .results import disagreement
     from .sink import AnalysisSink
     from .trajectory.stream import CHUNK_ROWS, iter_trajectory
@@ -290,7 +300,17 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
                              angle_unit=angle_unit, space=space,
                              actuator_names=mech.actuator_names, structure_matrix=mech.A,
                              chunk_rows=chunk_rows)
-    with AnalysisSink(out, fmt=out_format, plots=plots, force=force) as sink:
+    if threads() > 1:
+        chunks = prefetch(chunks)        # read the next chunk while this one is analysed
+    # output arrays reused from chunk to chunk (no page faults for new memory): the sink
+    # copies what it keeps, and the spectra thread holds at most SPECTRA_QUEUE chunks
+    from .parallel import BufferRing
+    from .sink import SPECTRA_QUEUE
+    ring = BufferRing(SPECTRA_QUEUE + 2)
+    from .spectra import SpectraCollector
+    collector = SpectraCollector(mech) if spectra else None
+    with AnalysisSink(out, fmt=out_format, plots=plots, force=force, tables=tables,
+                      spectra=collector, stage=stage) as sink:
         while True:
             tic = time.perf_counter()
             traj = next(chunks, None)
@@ -314,7 +334,7 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
             r = inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
                                  load_force=lf, load_moment=lm, method=method,
                                  rates_derived=traj.rates_derived, engine=engine,
-                                 run_samples=run_samples)
+                                 run_samples=run_samples, buffers=ring)
             elapsed = time.perf_counter() - tic
             if profile:
                 if method == "two-step" and r.timings.keys() == {"dynamics"}:

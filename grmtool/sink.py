@@ -4,6 +4,13 @@ thinned copy. The folder is staged beside the target and moved into place only w
 complete (:func:`grmtool.output.staged_folder`).
 
 Tables are CSV (``%.10g``) or Parquet (float64, one row group per chunk; needs pyarrow).
+
+Long runs (:class:`TableOptions`): ``tables`` names the tables written (default all),
+``every`` writes every k-th sample of them (global sample index 0, k, 2k, …),
+``precision="single"`` writes float32 values (CSV ``%.9g``, which round-trips float32;
+the ``t`` column stays float64), ``summary_only`` writes no table. The summary (peaks,
+RMS), the load spectra and the plots always see every sample at full precision; the
+summary records what was written under ``"tables"``.
 """
 from __future__ import annotations
 
@@ -27,6 +34,43 @@ TABLES = {
 }
 SUMMARY_GROUPS = {"actuators": "actuators", "gears": "gears", "bearings": "bearings"}
 PLOT_POINTS = 20_000
+#: chunks the spectra thread may hold besides the one being added (bounded memory; the
+#: buffer ring of grmtool.analysis.analyze_file is sized from it)
+SPECTRA_QUEUE = 2
+
+
+class TableOptions:
+    """Which tables an :class:`AnalysisSink` writes, how thinned and how precise."""
+
+    def __init__(self, tables=None, every: int = 1, precision: str = "double",
+                 summary_only: bool = False):
+        if tables is not None:
+            tables = [t.strip() for t in tables if t.strip()]
+            bad = [t for t in tables if t not in TABLES]
+            if bad or not tables:
+                raise OutputError(f"unknown table '{bad[0] if bad else ''}'; choose from "
+                                  f"{', '.join(TABLES)} (comma separated)", key="--tables")
+        if isinstance(every, bool) or int(every) != every or every < 1:
+            raise OutputError(f"--every takes a whole number >= 1, got {every!r}", key="--every")
+        if precision not in ("double", "single"):
+            raise OutputError(f"unknown precision '{precision}'; use double or single",
+                              key="--precision")
+        self.tables = list(TABLES) if tables is None else tables
+        if summary_only:
+            self.tables = []
+        self.every = int(every)
+        self.precision = precision
+        self.summary_only = bool(summary_only)
+
+    @property
+    def complete(self) -> bool:
+        """Every table, every sample, float64: readable back for ``report --results``."""
+        return (self.tables == list(TABLES) and self.every == 1
+                and self.precision == "double")
+
+    def record(self) -> dict:
+        return {"written": list(self.tables), "every": self.every,
+                "precision": self.precision, "complete": self.complete}
 
 
 class _Peaks:
@@ -38,13 +82,17 @@ class _Peaks:
         self.sumsq: dict[str, float] = {}
         self.count = 0
 
-    def add(self, t: np.ndarray, names: list[str], block: np.ndarray) -> None:
-        """``block`` (columns, samples), contiguous rows."""
-        if block.size == 0:
+    def add(self, t: np.ndarray, names: list[str], block) -> None:
+        """``block`` (columns, samples), contiguous rows, or a list of 1-D columns."""
+        if len(t) == 0:
             return
-        k = np.argmax(np.abs(block), axis=1)
-        peaks = np.abs(block[np.arange(len(names)), k])
-        sumsq = np.einsum("ij,ij->i", block, block)
+        from .streamstats import block_peaks, column_peaks
+        if isinstance(block, list):
+            k, sumsq = column_peaks(block)
+            peaks = np.array([abs(float(y[i])) for y, i in zip(block, k)])
+        else:
+            k, sumsq = block_peaks(block)
+            peaks = np.abs(block[np.arange(len(names)), k])
         for c, name in enumerate(names):
             v = float(peaks[c])
             if v > self.peak.get(name, -1.0):
@@ -69,6 +117,13 @@ class _Thinned:
 
     def add(self, r: Results) -> None:
         from .results import take
+        # a long chunk: thin what is kept so far first, so as not to copy all of this one
+        while r.samples > 2 * self.points * self.stride:
+            if self.parts:
+                merged = concatenate(self.parts)
+                self.parts = [take(merged, np.arange(0, merged.samples, 2))]
+                self.kept = self.parts[0].samples
+            self.stride *= 2
         first = (-self.offset) % self.stride
         idx = np.arange(first, r.samples, self.stride)
         self.offset += r.samples
@@ -94,7 +149,8 @@ class AnalysisSink:
     """
 
     def __init__(self, target: Path, *, fmt: str = "csv", plots: bool = True,
-                 force: bool = False, stage: bool = True):
+                 force: bool = False, stage: bool = True, tables: TableOptions | None = None,
+                 spectra=None):
         if fmt not in ("csv", "parquet"):
             raise OutputError(f"unknown format '{fmt}'; use csv or parquet", key="--format")
         if fmt == "parquet":
@@ -118,6 +174,10 @@ class AnalysisSink:
         self._res = {"power": 0.0, "power_rel_den": 0.0, "axial": 0.0, "inconsistent": None}
         self._timings: dict[str, float] = {}
         self.summary: dict | None = None
+        self.tables = tables or TableOptions()
+        self.spectra = spectra          # a grmtool.spectra.SpectraCollector, or None
+        self._spectra_pool = None
+        self._spectra_jobs: list = []
 
     def __enter__(self):
         if self.stage:
@@ -127,6 +187,9 @@ class AnalysisSink:
         return self
 
     def __exit__(self, *exc):
+        if self._spectra_pool is not None:
+            self._spectra_pool.shutdown(wait=True, cancel_futures=True)
+            self._spectra_pool = None
         for w in self._writers.values():
             try:
                 w.close()
@@ -137,13 +200,27 @@ class AnalysisSink:
     # ---------------------------------------------------------------- tables
     def _write(self, name: str, t: np.ndarray, names: list[str], block: np.ndarray) -> None:
         """Append rows: ``block`` is (columns, samples) without t."""
+        opts = self.tables
+        if opts.every > 1:
+            first = (-(self._samples - t.size)) % opts.every
+            t, block = t[first::opts.every], block[:, first::opts.every]
+            if t.size == 0:
+                return
+        single = opts.precision == "single"
+        if single:
+            block = block.astype(np.float32)
         if self.fmt == "csv":
             fh = self._writers.get(name)
             if fh is None:
                 fh = open(self.folder / f"{name}.csv", "w", encoding="utf-8", newline="\n")
                 fh.write(",".join(["t"] + names) + "\n")
                 self._writers[name] = fh
-            np.savetxt(fh, np.vstack([t[None, :], block]).T, delimiter=",", fmt="%.10g")
+            if single:
+                fmt = "%.10g," + ",".join(["%.9g"] * block.shape[0])
+                table = np.vstack([t[None, :], block.astype(np.float64)]).T
+                np.savetxt(fh, table, fmt=fmt.split(","), delimiter=",")
+            else:
+                np.savetxt(fh, np.vstack([t[None, :], block]).T, delimiter=",", fmt="%.10g")
         else:
             import pyarrow as pa
             import pyarrow.parquet as pq
@@ -165,11 +242,20 @@ class AnalysisSink:
         self._samples += r.samples
         if r.samples:
             self._t1 = float(r.t[-1])
+        bearing_cols = None
         for name, builder in TABLES.items():
+            write = name in self.tables.tables
+            if not write and name not in self._peaks:
+                continue
             cols = builder(r)
+            if name == "bearings":
+                bearing_cols = cols
             if not cols and name == "joints":
                 continue
             names = list(cols)
+            if not write:               # peaks only: from the columns, no block copied
+                self._peaks[name].add(r.t, names, list(cols.values()))
+                continue
             block = np.empty((len(names), r.samples))
             for c, y in enumerate(cols.values()):
                 block[c] = y
@@ -186,9 +272,34 @@ class AnalysisSink:
             self._timings[k] = self._timings.get(k, 0.0) + v
         if self.plots:
             self._thin.add(r)
+        if self.spectra is not None:
+            self._spectra_add(r, bearing_cols)
+
+    def _spectra_add(self, r: Results, bearing_cols) -> None:
+        """The spectra of a chunk, in a background thread when there are threads to spare
+        (in order: one worker; its numpy and compiled parts release the GIL)."""
+        from .parallel import threads
+        if threads() < 2:
+            self.spectra.add(r, bearing_cols)
+            return
+        if self._spectra_pool is None:
+            from concurrent.futures import ThreadPoolExecutor
+            self._spectra_pool = ThreadPoolExecutor(1, thread_name_prefix="grmtool-spectra")
+        self._spectra_jobs.append(self._spectra_pool.submit(self.spectra.add, r, bearing_cols))
+        while len(self._spectra_jobs) > SPECTRA_QUEUE:   # bounded memory
+            self._spectra_jobs.pop(0).result()
+
+    def _spectra_wait(self) -> None:
+        for job in self._spectra_jobs:
+            job.result()
+        self._spectra_jobs = []
+        if self._spectra_pool is not None:
+            self._spectra_pool.shutdown()
+            self._spectra_pool = None
 
     def finish(self, extra: dict | None = None) -> dict:
         """Write summary.json (and the plots); returns the summary."""
+        self._spectra_wait()
         r = self._first
         if r is None:
             raise OutputError("no samples to write", file=str(self.target))
@@ -214,6 +325,9 @@ class AnalysisSink:
         }
         if self._res["inconsistent"] is not None:
             out["residuals"]["sign_inconsistent_samples"] = self._res["inconsistent"]
+        out["tables"] = self.tables.record()
+        if self.spectra is not None:
+            out["spectra"] = self.spectra.write(self.folder)
         if extra:
             out.update(extra)
         if self.plots:
