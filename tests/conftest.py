@@ -3,7 +3,9 @@ profiles.
 
 * Every test (and every subprocess it starts: they inherit the environment) compiles and
   loads kernels in one temporary folder made for this session, never in the user's
-  ``~/.cache``; it is deleted at the end. ``GRMTOOL_TEST_CACHE_DIR=DIR`` keeps it in DIR
+  ``~/.cache``; it is deleted at the end. The suite runs on two pytest-xdist workers
+  (``-n 2`` in pyproject.toml); they share that folder (the kernel cache is safe for
+  concurrent compiles). ``GRMTOOL_TEST_CACHE_DIR=DIR`` keeps it in DIR
   instead, across sessions (a developer's faster reruns; CI does not set it).
 * Hypothesis profiles (``HYPOTHESIS_PROFILE``): ``ci`` (default) is derandomized, so
   that a run tests the same examples every time; ``thorough`` searches at random, with
@@ -20,7 +22,17 @@ import tempfile
 from pathlib import Path
 
 _KEEP = os.environ.get("GRMTOOL_TEST_CACHE_DIR")
-KERNEL_CACHE = Path(_KEEP) if _KEEP else Path(tempfile.mkdtemp(prefix="grmtool-test-kernels-"))
+# pytest-xdist: the workers (processes started after this file is read, inheriting the
+# environment) share the controller's session cache, so a kernel compiles once per run
+_WORKER = "PYTEST_XDIST_WORKER" in os.environ
+_SHARED = os.environ.get("GRMTOOL_TEST_SESSION_CACHE") if _WORKER else None
+if _KEEP:
+    KERNEL_CACHE = Path(_KEEP)
+elif _SHARED:
+    KERNEL_CACHE = Path(_SHARED)
+else:
+    KERNEL_CACHE = Path(tempfile.mkdtemp(prefix="grmtool-test-kernels-"))
+    os.environ["GRMTOOL_TEST_SESSION_CACHE"] = str(KERNEL_CACHE)
 os.environ["GRMTOOL_CACHE_DIR"] = str(KERNEL_CACHE)
 os.environ.setdefault("HYPOTHESIS_PROFILE", "ci")
 
@@ -46,5 +58,5 @@ def pytest_collection_modifyitems(config, items):
 
 
 def pytest_sessionfinish(session, exitstatus):
-    if not _KEEP:
+    if not _KEEP and not _WORKER:            # the controller removes the shared cache
         shutil.rmtree(KERNEL_CACHE, ignore_errors=True)
