@@ -77,10 +77,16 @@ def test_miner_rule_over_the_mixture(duty):
 
 
 def test_report_a_mixture(tmp_path, duty):
+    """The report over a mixture is written whatever its verdict, and exits by it (these
+    quick test motions overspeed M1 and M2 of the shipped sized example: fail, exit 1)."""
+    from typer.testing import CliRunner
+    from grmtool.cli.app import app
     d, f = duty
     out = tmp_path / "r"
-    ok("report", SIZED, f, "--out", out, "--no-plots")
+    r = CliRunner().invoke(app, ["report", str(SIZED), str(f), "--out", str(out), "--no-plots"])
     rep = json.loads((out / "report.json").read_text())
+    assert rep["status"] == "fail" and r.exit_code == 1, (r.exit_code, r.stdout)
+    assert {p for p, v in rep["parts"].items() if v == "fail"} == {"motors.M1", "motors.M2"}
     assert rep["inputs"]["duty_cycle_file"] == str(f)
     assert [m["name"] for m in rep["inputs"]["mixture"]] == ["pick", "tool"]
     assert any("Miner" in w for w in rep["warnings"])
