@@ -127,7 +127,8 @@ def plot_histories(t: np.ndarray, series: dict[str, np.ndarray], ylabel: str, ti
 
 def save(ax, path: Path) -> None:
     fig = ax.figure
-    fig.tight_layout()
+    if not getattr(fig, "grmtool_laid_out", False):
+        fig.tight_layout()
     fig.savefig(path, dpi=110)
     _pyplot().close(fig)
 
@@ -139,8 +140,12 @@ def plot_panels(t: np.ndarray, rows: list[tuple[str, list[tuple[str, np.ndarray]
     plt = _pyplot()
     nrows = max(len(rows), 1)
     ncols = ncols or max((len(r[1]) for r in rows), default=1)
-    fig, axes = plt.subplots(nrows, ncols, figsize=(4.2 * ncols + 1.5, 0.6 + 1.55 * nrows),
-                             sharex=True, squeeze=False)
+    width, height = 4.2 * ncols + 1.5, 0.6 + 1.55 * nrows
+    fig, axes = plt.subplots(nrows, ncols, figsize=(width, height), sharex=True, squeeze=False)
+    # fixed margins in inches (tight_layout measures every tick label: seconds per figure)
+    fig.subplots_adjust(left=0.95 / width, right=1 - 0.25 / width, bottom=0.5 / height,
+                        top=1 - 0.5 / height, wspace=0.42, hspace=0.42)
+    fig.grmtool_laid_out = True
     for r, (name, cells) in enumerate(rows):
         for c in range(ncols):
             ax = axes[r][c]

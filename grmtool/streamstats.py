@@ -11,30 +11,42 @@ from __future__ import annotations
 
 import numpy as np
 
-try:
-    from numba import njit
-    HAVE_NUMBA = True
-except ImportError:                      # pragma: no cover - numba is a dependency
-    HAVE_NUMBA = False
+import importlib.util
 
-if HAVE_NUMBA:
-    @njit(cache=True, nogil=True)
-    def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):
-        # out rows: time, revolutions, load*time, speed*time, x1*time, x2*time, then
-        # revolutions * mag**p for each exponent
-        for i in range(flat.shape[0]):
-            b = flat[i]
-            t = wt[i]
-            q = wq[i]
-            m = mag[i]
-            out[0, b] += t
-            out[1, b] += q
-            out[2, b] += t * m
-            out[3, b] += t * spd[i]
-            out[4, b] += t * x1[i]
-            out[5, b] += t * x2[i]
-            for e in range(exps.shape[0]):
-                out[6 + e, b] += q * m ** exps[e]
+HAVE_NUMBA = importlib.util.find_spec("numba") is not None
+
+#: chunks of this many samples or more bin their spectra with the compiled pass (numba is
+#: imported, and the pass compiled or loaded, the first time); shorter ones with numpy,
+#: so a short run imports no numba
+COMPILED_MIN_SAMPLES = 50_000
+_COMPILED: dict = {}
+
+
+def _deposit_kernel():
+    """The compiled bin pass (numba, ``nogil=True``), made on first use."""
+    fn = _COMPILED.get("deposit")
+    if fn is None:
+        from numba import njit
+
+        @njit(cache=True, nogil=True)
+        def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):
+            # out rows: time, revolutions, load*time, speed*time, x1*time, x2*time, then
+            # revolutions * mag**p for each exponent
+            for i in range(flat.shape[0]):
+                b = flat[i]
+                t = wt[i]
+                q = wq[i]
+                m = mag[i]
+                out[0, b] += t
+                out[1, b] += q
+                out[2, b] += t * m
+                out[3, b] += t * spd[i]
+                out[4, b] += t * x1[i]
+                out[5, b] += t * x2[i]
+                for e in range(exps.shape[0]):
+                    out[6 + e, b] += q * m ** exps[e]
+        fn = _COMPILED["deposit"] = _deposit
+    return fn
 
 
 def _peak_and_sumsq(y: np.ndarray) -> tuple[int, float]:
@@ -63,8 +75,9 @@ def column_peaks(columns: list) -> tuple[np.ndarray, np.ndarray]:
 
 def deposit(flat, wt, wq, mag, spd, x1, x2, exps, out) -> None:
     """Add one chunk's weights to the bin sums ``out`` (6 + len(exps), bins)."""
-    if HAVE_NUMBA:
-        _deposit(flat, wt, wq, mag, spd, x1, x2, np.asarray(exps, dtype=np.float64), out)
+    if HAVE_NUMBA and flat.shape[0] >= COMPILED_MIN_SAMPLES:
+        _deposit_kernel()(flat, wt, wq, mag, spd, x1, x2, np.asarray(exps, dtype=np.float64),
+                          out)
         return
     size = out.shape[1]
     for row, w in enumerate((wt, wq, wt * mag, wt * spd, wt * x1, wt * x2)):
