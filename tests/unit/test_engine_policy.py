@@ -101,6 +101,11 @@ for engine in ("auto", "numpy"):
     r = grmtool.analyze(mech, traj, engine=engine)
     r2 = grmtool.inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, engine=engine,
                                   method="simultaneous")
+from grmtool.analysis import analyze_file
+from grmtool.sizing.run import run_report
+out = sys.argv[3]
+analyze_file(mech, sys.argv[2], out + "/analysis", plots=False, spectra=True)
+run_report(sys.argv[4], sys.argv[2], out=out + "/report", plots=False)
 print(r.samples, "numba" in sys.modules)
 '''
 
@@ -108,10 +113,12 @@ print(r.samples, "numba" in sys.modules)
 @pytest.mark.slow
 def test_a_short_run_imports_no_numba(tmp_path):
     """With an empty kernel cache, "auto" analyses the shipped 2001 samples on the
-    reference, and numba is never imported."""
+    reference, and numba is never imported: not by the API, nor by an analysis folder
+    with its spectra, nor by a report (its inertia ratios need the mass matrix)."""
     env = dict(os.environ, GRMTOOL_CACHE_DIR=str(tmp_path / "empty"), PYTHONPATH=str(ROOT))
-    r = subprocess.run([sys.executable, "-c", NO_NUMBA, str(PAPER), str(REACH)], env=env,
-                       capture_output=True, text=True, timeout=300)
+    sized = ROOT / "mechanisms" / "paper-3dof-sized.yaml"
+    r = subprocess.run([sys.executable, "-c", NO_NUMBA, str(PAPER), str(REACH), str(tmp_path),
+                        str(sized)], env=env, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stdout.split() == ["2001", "False"]
     assert "compiling" not in r.stderr
