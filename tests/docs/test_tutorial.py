@@ -166,9 +166,9 @@ def test_the_mistake_the_tutorial_names(tmp_path):
     """Step 6: gB's contact point on gA's side makes A singular; the message names the pairs
     and the usual cause, as the tutorial says."""
     text = SHIPPED["wrist.yaml"].read_text(encoding="utf-8")
-    assert text.count("contact: [0, 24, 18]") == 1
-    (tmp_path / "wrong.yaml").write_text(text.replace("contact: [0, 24, 18]",
-                                                      "contact: [0, -24, 18]"))
+    assert text.count("contact: [0, 0.024, 0.018]") == 1
+    (tmp_path / "wrong.yaml").write_text(text.replace("contact: [0, 0.024, 0.018]",
+                                                      "contact: [0, -0.024, 0.018]"))
     cache = os.environ.get("GRMTOOL_CACHE_DIR") or str(tmp_path / "cache")
     r = _grmtool(["graph", "wrong.yaml"], tmp_path, cache)
     assert r.returncode == 2, r.stdout + r.stderr

@@ -6,6 +6,7 @@ of files that use no units. The expected values are written out by hand (1 mm = 
 from __future__ import annotations
 
 import json
+import re
 import math
 import subprocess
 import sys
@@ -214,7 +215,14 @@ def test_pint_is_imported_only_for_files_with_units(tmp_path, text, imported):
 
 
 def test_shipped_mechanisms_load_without_pint():
-    files = [str(p) for p in sorted((REPO / "mechanisms").glob("*.yaml")) if "sweep" not in p.name]
+    # the files that write no unit (a units: block or "1.65 mm", as the tutorial's sized
+    # file does, needs pint)
+    def writes_units(path):
+        text = "\n".join(line.split("#")[0] for line in path.read_text().splitlines())
+        return bool(re.search(r"^units:|[:,\[]\s*-?\d[\d.eE+-]*\s+[A-Za-z]", text, re.M))
+    files = [str(p) for p in sorted((REPO / "mechanisms").glob("*.yaml"))
+             if "sweep" not in p.name and not writes_units(p)]
+    assert len(files) >= 7      # all shipped files but tutorial-wrist-sized
     probe = ("import sys, grmtool\nfor f in sys.argv[1:]: grmtool.load_mechanism(f)\n"
              "print('pint' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", probe, *files], capture_output=True, text=True,
