@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import grmtool
-from test_view_cli import PAPER, REACH, ROOT, SIZED, every_nth, ok
+from test_view_cli import PAPER, REACH, ROOT, SIZED, every_nth, ok, reported
 from view_browser import OpenPage, browser, foreign_requests, need_browser, non_background_share
 
 pytestmark = pytest.mark.browser
@@ -93,7 +93,7 @@ def test_analysis_page_renders_every_plot(chromium, tmp_path):
 
 def test_report_page_renders_every_plot(chromium, tmp_path):
     traj = every_nth(REACH, tmp_path, 20)
-    ok("report", SIZED, traj, "--out", tmp_path / "r")
+    reported("report", SIZED, traj, "--out", tmp_path / "r")
     pg = OpenPage(chromium, tmp_path / "r" / "report.html")
     assert pg.errors == []
     assert foreign_requests(pg.requests) == []

@@ -32,6 +32,17 @@ def ok(*args):
     return r
 
 
+def reported(*args):
+    """grmtool report: its exit code is the one its status states (0 pass, 1 fail,
+    3 incomplete; the shipped paper-3dof-sized is incomplete: g67 has no contact allowable)."""
+    r = run(*args)
+    out = Path(str(args[args.index("--out") + 1]) if "--out" in args else str(args[-1]))
+    status = json.loads((out / "report.json").read_text())["status"]
+    assert r.exit_code == {"pass": 0, "fail": 1, "incomplete": 3}[status], (
+        r.exit_code, status, r.stdout, r.stderr, r.exception)
+    return r
+
+
 def error_line(r) -> str:
     assert r.exit_code == 2, (r.exit_code, r.stdout, r.stderr)
     lines = r.stderr.strip().splitlines()
@@ -143,7 +154,7 @@ def test_a_1e4_sample_analysis_page_stays_under_10_mb(tmp_path):
 
 def test_report_writes_report_html_with_status_and_reasons(tmp_path):
     traj = every_nth(REACH, tmp_path)
-    ok("report", SIZED, traj, "--out", tmp_path / "r")
+    reported("report", SIZED, traj, "--out", tmp_path / "r")
     html = (tmp_path / "r" / "report.html").read_text(encoding="utf-8")
     assert_offline(html)
     assert html.index("Status:") < html.index('id="gears"')
@@ -154,7 +165,7 @@ def test_report_writes_report_html_with_status_and_reasons(tmp_path):
     # the report folder's analysis page is there too
     assert (tmp_path / "r" / "analysis.html").exists()
     # --results in place keeps the analysis files and rewrites report.html
-    ok("report", SIZED, "--results", tmp_path / "r")
+    reported("report", SIZED, "--results", tmp_path / "r")
     assert (tmp_path / "r" / "report.html").exists()
 
 
@@ -165,9 +176,10 @@ def test_report_page_takes_a_top_level_status_and_incomplete_reasons(tmp_path):
     from grmtool.sizing.report import Report
     from grmtool.view.reports import report_page, report_status
     traj = every_nth(REACH, tmp_path)
-    ok("report", SIZED, traj, "--out", tmp_path / "r")
+    reported("report", SIZED, traj, "--out", tmp_path / "r")
     data = json.loads((tmp_path / "r" / "report.json").read_text())
-    assert report_status(data) == data["summary"]["status"] == "pass"
+    # the top-level status (main: g67 of the shipped file lacks a contact allowable) wins
+    assert report_status(data) == data["status"] == "incomplete"
     data["status"] = "incomplete"
     data["motors"]["M2"]["status"] = "incomplete"
     data["motors"]["M2"]["reasons"] = ["no max_power limit given"]
