@@ -18,7 +18,12 @@ def report_tables(data: dict, console: Console) -> None:
         t = Table(title=escape(table["title"]), title_justify="left")
         keep = table.get("terminal") or list(range(len(table["columns"])))
         for n, i in enumerate(keep):
-            t.add_column(escape(table["columns"][i]), justify="left" if n < 2 else "right")
+            head = table["columns"][i]
+            if head == "status":      # never cut to "incom…" on a narrow terminal
+                width = max([len(head)] + [len(row[i]) for row in table["rows"]])
+                t.add_column(escape(head), justify="right", no_wrap=True, min_width=width)
+            else:
+                t.add_column(escape(head), justify="left" if n < 2 else "right")
         for row in table["rows"]:
             cells = [escape(row[i]) for i in keep]
             style = STATUS_STYLE.get(row[-1])

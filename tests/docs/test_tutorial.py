@@ -188,3 +188,28 @@ def test_docs_point_to_nothing_outside_the_repository():
                 continue
             path = (page.parent / target).resolve()
             assert path.is_relative_to(ROOT) and path.exists(), (page.name, target)
+
+
+def test_report_status_column_is_never_cut_on_a_narrow_terminal():
+    """At 80 columns (a plain terminal) the tutorial's first report showed `incom…`: the
+    status column keeps its whole word however narrow the terminal."""
+    from rich.console import Console
+    from grmtool.cli.report_render import report_tables
+    data = {"warnings": [], "status": "pass", "incomplete": [], "summary": {"failing": []}}
+    rows = [["MA", "0.2561", "0.1668", "1.963", "18.75", "0.3526", "incomplete"],
+            ["MB", "0.2581", "0.1677", "5.89", "56.25", "1.065", "pass"]]
+    table = {"key": "motors", "title": "motors (value / limit)", "notes": [], "rows": rows,
+             "columns": ["actuator", "peak torque [N m]", "RMS torque [N m]",
+                         "peak speed [rad/s]", "peak speed [rpm]", "peak power [W]", "status"]}
+    import grmtool.sizing.report as rep
+    real = rep.tables
+    try:
+        rep.tables = lambda d: [table]
+        for width in (60, 80):
+            con = Console(width=width, record=True)
+            report_tables(data, con)
+            text = con.export_text()
+            rows = [l for l in text.splitlines() if l.startswith("│ M")]
+            assert rows[0].endswith(" incomplete │") and rows[1].endswith(" pass │"), text
+    finally:
+        rep.tables = real
