@@ -152,9 +152,17 @@ def test_a_1e4_sample_analysis_page_stays_under_10_mb(tmp_path):
     assert size < 10e6, size
 
 
-def test_report_writes_report_html_with_status_and_reasons(tmp_path):
-    traj = every_nth(REACH, tmp_path)
-    reported("report", SIZED, traj, "--out", tmp_path / "r")
+@pytest.fixture(scope="module")
+def sized_report(tmp_path_factory) -> Path:
+    """One report folder of paper-3dof-sized over the reach (every 10th row)."""
+    tmp = tmp_path_factory.mktemp("sized")
+    reported("report", SIZED, every_nth(REACH, tmp), "--out", tmp / "r")
+    return tmp / "r"
+
+
+def test_report_writes_report_html_with_status_and_reasons(sized_report, tmp_path):
+    import shutil
+    shutil.copytree(sized_report, tmp_path / "r")
     html = (tmp_path / "r" / "report.html").read_text(encoding="utf-8")
     assert_offline(html)
     assert html.index("Status:") < html.index('id="gears"')
@@ -169,15 +177,13 @@ def test_report_writes_report_html_with_status_and_reasons(tmp_path):
     assert (tmp_path / "r" / "report.html").exists()
 
 
-def test_report_page_takes_a_top_level_status_and_incomplete_reasons(tmp_path):
+def test_report_page_takes_a_top_level_status_and_incomplete_reasons(sized_report):
     """The page reads the status from the report's data dict: the current summary.status,
     or a top-level ``status`` (pass / fail / incomplete); a part's reasons of fail and
     incomplete are listed in the verdict."""
     from grmtool.sizing.report import Report
     from grmtool.view.reports import report_page, report_status
-    traj = every_nth(REACH, tmp_path)
-    reported("report", SIZED, traj, "--out", tmp_path / "r")
-    data = json.loads((tmp_path / "r" / "report.json").read_text())
+    data = json.loads((sized_report / "report.json").read_text())
     # the top-level status (main: g67 of the shipped file lacks a contact allowable) wins
     assert report_status(data) == data["status"] == "incomplete"
     data["status"] = "incomplete"
@@ -205,3 +211,34 @@ def test_report_page_lists_failing_parts_first(tmp_path):
     verdict = html[html.index("Status:"): html.index('id="gears"')]
     assert 'badge fail">fail' in verdict and "motors.M1" in verdict and "peak" in verdict
     assert 'class="part fail"' in html
+
+
+SERIAL = """\
+name: serial
+base: base
+end_effector: arm2
+links:
+  base: {}
+  arm1: {mass: 1.0, com: [-0.2, 0, 0], inertia: {xx: 0.001, yy: 0.01, zz: 0.01}}
+  arm2: {mass: 1.0, com: [-0.2, 0, 0], inertia: {xx: 0.001, yy: 0.01, zz: 0.01}}
+joints:
+  q1: {parent: base, child: arm1, dh: {a: 0.4}}
+  q2: {parent: arm1, child: arm2, dh: {a: 0.4}}
+actuators:
+  M1: {joint: q1}
+  M2: {joint: q2}
+"""
+
+
+def test_a_planar_robot_without_gears_is_drawn_and_paged(tmp_path):
+    """No gears, no secondary links, a flat mechanism: the view, the picture and the
+    analysis page still work (nothing assumes the example's parts)."""
+    mech = tmp_path / "serial.yaml"
+    mech.write_text(SERIAL)
+    traj = tmp_path / "serial.csv"
+    traj.write_text("t,q1,q2\n" + "".join(f"{0.01 * k},{0.01 * k},{-0.02 * k}\n" for k in range(30)))
+    ok("view", mech, traj, "--out", tmp_path / "v.html", "--png", tmp_path / "v.png")
+    assert_offline((tmp_path / "v.html").read_text(encoding="utf-8"))
+    ok("analyze", mech, traj, "--out", tmp_path / "a")
+    html = (tmp_path / "a" / "analysis.html").read_text(encoding="utf-8")
+    assert "motor M2 on joint q2" in html and "(no gear pairs)" in html
