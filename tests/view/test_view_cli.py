@@ -32,6 +32,17 @@ def ok(*args):
     return r
 
 
+def reported(*args):
+    """grmtool report: its exit code is the one its status states (0 pass, 1 fail,
+    3 incomplete; the shipped paper-3dof-sized is incomplete: g67 has no contact allowable)."""
+    r = run(*args)
+    out = Path(str(args[args.index("--out") + 1]) if "--out" in args else str(args[-1]))
+    status = json.loads((out / "report.json").read_text())["status"]
+    assert r.exit_code == {"pass": 0, "fail": 1, "incomplete": 3}[status], (
+        r.exit_code, status, r.stdout, r.stderr, r.exception)
+    return r
+
+
 def error_line(r) -> str:
     assert r.exit_code == 2, (r.exit_code, r.stdout, r.stderr)
     lines = r.stderr.strip().splitlines()
@@ -145,7 +156,7 @@ def test_a_1e4_sample_analysis_page_stays_under_10_mb(tmp_path):
 def sized_report(tmp_path_factory) -> Path:
     """One report folder of paper-3dof-sized over the reach (every 10th row)."""
     tmp = tmp_path_factory.mktemp("sized")
-    ok("report", SIZED, every_nth(REACH, tmp), "--out", tmp / "r")
+    reported("report", SIZED, every_nth(REACH, tmp), "--out", tmp / "r")
     return tmp / "r"
 
 
@@ -162,7 +173,7 @@ def test_report_writes_report_html_with_status_and_reasons(sized_report, tmp_pat
     # the report folder's analysis page is there too
     assert (tmp_path / "r" / "analysis.html").exists()
     # --results in place keeps the analysis files and rewrites report.html
-    ok("report", SIZED, "--results", tmp_path / "r")
+    reported("report", SIZED, "--results", tmp_path / "r")
     assert (tmp_path / "r" / "report.html").exists()
 
 
@@ -173,7 +184,8 @@ def test_report_page_takes_a_top_level_status_and_incomplete_reasons(sized_repor
     from grmtool.sizing.report import Report
     from grmtool.view.reports import report_page, report_status
     data = json.loads((sized_report / "report.json").read_text())
-    assert report_status(data) == data["summary"]["status"] == "pass"
+    # the top-level status (main: g67 of the shipped file lacks a contact allowable) wins
+    assert report_status(data) == data["status"] == "incomplete"
     data["status"] = "incomplete"
     data["motors"]["M2"]["status"] = "incomplete"
     data["motors"]["M2"]["reasons"] = ["no max_power limit given"]
