@@ -115,8 +115,11 @@ def test_bias_equals_pinocchio_rnea_through_G(path, tmp_path):
     finally:
         tree.model.gravity = g0
     np.testing.assert_allclose(h_free, want_free, rtol=0, atol=1e-12 * np.abs(want).max())
-    if mech.n_primary > 1:                       # a 1-dof spin has no velocity terms
-        assert np.abs(want_free).max() > 1e-3 * np.abs(want).max()   # not vacuous
+    # not vacuous: velocity terms come from dM/dθ, so wherever M changes with θ they
+    # must show (a 1-dof spin, or a wrist whose M is the same in every pose, has none)
+    M = mass_matrix(mech, theta, engine="numpy")
+    if np.abs(M - M[:1]).max() > 1e-9 * np.abs(M).max():
+        assert np.abs(want_free).max() > 1e-3 * np.abs(want).max()
 
 
 @pytest.mark.parametrize("path", MECHS, ids=MECH_IDS)

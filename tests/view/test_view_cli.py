@@ -184,8 +184,8 @@ def test_report_page_takes_a_top_level_status_and_incomplete_reasons(sized_repor
     from grmtool.sizing.report import Report
     from grmtool.view.reports import report_page, report_status
     data = json.loads((sized_report / "report.json").read_text())
-    # the top-level status (main: g67 of the shipped file lacks a contact allowable) wins
-    assert report_status(data) == data["status"] == "incomplete"
+    # the top-level status wins (the shipped sized file is rated in full: pass)
+    assert report_status(data) == data["status"] == "pass"
     data["status"] = "incomplete"
     data["motors"]["M2"]["status"] = "incomplete"
     data["motors"]["M2"]["reasons"] = ["no max_power limit given"]
