@@ -115,6 +115,18 @@ def _located_in_base(exc: GrmError, ctx: Context) -> GrmError:
     return type(exc)(exc.message, file=exc.file, key=exc.key)
 
 
+def sweep_engine(engine: str, samples: int) -> str:
+    """The engine a sweep runs: ``engine`` itself, or for "auto" the generic compiled
+    kernel (one compile for every variant, ~20 s once per machine) when the sweep's
+    ``samples`` (variants to run x samples of the trajectories) pay it back or it is
+    already cached, else the numpy reference (a small sweep waits on no compile)."""
+    if engine != "auto":
+        return engine
+    from ..analysis import _generic_worth_it
+    from ..dynamics.fast import HAVE_NUMBA
+    return "compiled" if HAVE_NUMBA and _generic_worth_it(samples) else "numpy"
+
+
 def _variant_engine(engine: str) -> str:
     """The inverse-dynamics engine of a variant: "auto" is the generic compiled kernel in
     a sweep, since every variant is a new mechanism, for which a generated kernel would
@@ -264,6 +276,8 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, scheduler: str | None = None,
                               fmt=fmt, resume=resume, force=force, info=plan.info)
     done = set() if folder.fresh else folder.done_ids()
     todo = [v for v in plan.variants if v.id not in done]
+    samples = len(todo) * sum(int(t.t.shape[0]) for _, t in plan.context.trajectories)
+    plan = replace(plan, context=with_engine(plan.context, sweep_engine(engine, samples)))
     outcome = SweepOutcome(total=plan.n, skipped=plan.n - len(todo), ran=0, rows=[],
                            folder=folder)
     if progress is not None:

@@ -252,3 +252,18 @@ def test_unknown_engine(tmp_path):
     with pytest.raises(ValueError, match="unknown engine 'fortran'; use auto, generated,"
                                          " compiled or numpy"):
         with_engine(plan.context, "fortran")
+
+
+def test_auto_engine_of_a_sweep_waits_on_no_compile_it_cannot_pay_back(monkeypatch):
+    """A small sweep runs on the reference; one whose samples pay the generic kernel's
+    compile back (or whose kernel is already cached) runs compiled; a named engine stays."""
+    from grmtool import analysis
+    from grmtool.dynamics import kernelcache
+    from grmtool.sweep.run import sweep_engine
+    monkeypatch.setattr(kernelcache, "is_cached", lambda source: False)
+    assert sweep_engine("auto", 4 * 2001) == "numpy"
+    assert sweep_engine("auto", analysis.GENERIC_MIN_SAMPLES) == "compiled"
+    monkeypatch.setattr(kernelcache, "is_cached", lambda source: True)
+    assert sweep_engine("auto", 10) == "compiled"
+    for e in ("numpy", "compiled", "generated"):
+        assert sweep_engine(e, 10) == e
