@@ -21,8 +21,10 @@ def kinetic_energy(mech: Mechanism, motion: LinkMotion) -> np.ndarray:
 
 
 def potential_energy(mech: Mechanism, motion: LinkMotion) -> np.ndarray:
-    """V (N,) in J, zero at the base origin: -Σ m g · com."""
-    return -np.einsum("l,nli,i->n", mech.mass, motion.com, mech.gravity)
+    """V (N,) in J, zero at the base origin: -Σ m g · com over the moving links (link 0,
+    the fixed base, adds only a constant that the power balance never sees; the compiled
+    kernels leave it out too)."""
+    return -np.einsum("l,nli,i->n", mech.mass[1:], motion.com[:, 1:], mech.gravity)
 
 
 def load_power(mech: Mechanism, motion: LinkMotion, load_force=None, load_moment=None) -> np.ndarray:
