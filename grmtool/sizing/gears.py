@@ -418,7 +418,7 @@ def size_pair(geo: PairGeometry, mats: tuple[Material | None, Material | None],
     flank_w = {f: {"bending": fl[f]["equivalent_bending"], "contact": fl[f]["equivalent_contact"]}
                for f in loaded if fl[f]["cycles"] > 0 and repeats > 0}
     if reversed_[0] or reversed_[1]:
-        why = ("both flanks carry load (reversing motion)" if both_flanks else
+        why = ("the motion reverses, so both flanks carry load" if both_flanks else
                "an idler: each tooth is loaded on both flanks every revolution")
         warnings.append(f"reversed bending ({why}): {REVERSED_BENDING:.0%} of the bending"
                         " allowable is used")

@@ -207,7 +207,8 @@ def test_reversing_load_flanks_kept_apart_and_reversed_bending():
     assert fl["negative"]["equivalent_contact"] == pytest.approx(400.0)
     assert r["loads"]["reversed_bending"] == {"j": True, "k": True}
     assert r["rating"]["gears"]["j"]["lewis_allowable"] == pytest.approx(0.7 * 248.2e6)
-    assert any("reversed bending" in w for w in r["warnings"])
+    assert "reversed bending (the motion reverses, so both flanks carry load): 70% of the" \
+        " bending allowable is used" in r["warnings"]
 
 
 def test_module_mismatch_and_pitch_warnings():
