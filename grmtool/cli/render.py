@@ -15,66 +15,102 @@ def graph_tables(data: dict, console: Console) -> None:
     console.print(f"[bold]{escape(data['name'])}[/bold]  {escape(data['description'] or '')}")
     t = Table(title="links", title_justify="left")
     for col in ("link", "role", "carrier", "pivoted on", "joint", "axis", "mass [kg]"):
-        _column(t, col)
+        _column(t, col, names=col in ("link", "carrier", "pivoted on", "joint"))
     for name, l in data["links"].items():
         _row(t, name, l["role"], l["carrier"] or "", l["parent"] or "", l["joint"] or "",
              l["axis_label"] or "", f"{l['mass']:g}")
-    console.print(t)
+    _print_table(console, t)
     t = Table(title="joints (thin edges; canonical graph re-attaches coaxial secondary joints)",
               title_justify="left")
     for col in ("joint", "kind", "parent", "child", "canonical parent", "axis", "actuator"):
-        t.add_column(escape(col))
+        _column(t, col, names=col not in ("kind", "axis"))
     for name, j in data["joints"].items():
         _row(t, name, j["kind"], j["parent"], j["child"], j["canonical_parent"],
              j["axis_label"], j["actuator"] or "")
-    console.print(t)
+    _print_table(console, t)
     if data["gear_pairs"]:
         t = Table(title="gear pairs (heavy edges) \\[j, k]: e_jk = rotation of k / rotation of j,"
                   " both relative to the carrier", title_justify="left")
         for col in ("pair", "j → k", "carrier", "kind", "teeth", "e_jk", "radii [mm]",
                     "cones [°]"):
-            _column(t, col)
+            _column(t, col, names=col in ("pair", "carrier"))
         for name, g in data["gear_pairs"].items():
             _row(t, name, " → ".join(g["links"]), g["carrier"], g["kind"],
                  f"{g['teeth'][0]}:{g['teeth'][1]}", f"{g['ratio']:+.6g}",
                  f"{g['radii'][0] * 1e3:.4g}, {g['radii'][1] * 1e3:.4g}",
                  f"{g['cone_angles'][0]:.4g}, {g['cone_angles'][1]:.4g}")
-        console.print(t)
+        _print_table(console, t)
         t = Table(title="gear pair geometry: exact pitch point (carrier frame) and the joints of"
                   " each fundamental circuit", title_justify="left")
         for col in ("pair", "pitch point [m]", "moved from typed [µm]", "fundamental circuit"):
-            _column(t, col)
+            _column(t, col, names=col == "pair")
         for name, g in data["gear_pairs"].items():
             moved = g["contact_moved"] * 1e6
             _row(t, name, "[" + ", ".join(f"{_clean(x):.6g}" for x in g["contact"]) + "]",
                  f"{moved:.3g}" if moved > 1e-6 else "0", " – ".join(g["fundamental_circuit"]))
-        console.print(t)
+        _print_table(console, t)
     t = Table(title="structure matrix A (Q = Aᵀ Θ): rows primary joints, columns actuators",
               title_justify="left")
-    t.add_column("")
+    t.add_column("", **_NAMES)
     for a, j in zip(data["actuators"], data["actuated_joints"]):
-        t.add_column(escape(f"{a} ({j})"), justify="right")
+        t.add_column(escape(f"{a} ({j})"), justify="right")    # wraps between names
     for i, row in enumerate(data["structure_matrix"]):
         t.add_row(escape(data["primary_joints"][i]),
                   *["0" if _clean(x) == 0 else f"{x:+.6g}  [dim]{escape(s)}[/dim]"
                     for x, s in zip(row, data["structure_symbolic"][i])])
-    console.print(t)
+    _print_table(console, t)
     t = Table(title="transmission lines", title_justify="left")
     for col in ("actuator", "heavy-edged path", "gear pairs", "level", "drives"):
-        t.add_column(escape(col))
+        _column(t, col, names=col == "actuator")
     for l in data["transmission_lines"]:
         _row(t, l["actuator"], " → ".join(l["links"]), ", ".join(l["gear_pairs"]),
              str(l["level"]), ", ".join(l["drives"]))
-    console.print(t)
+    _print_table(console, t)
     console.print(f"pseudo-triangular: [bold]{'yes' if data['pseudo_triangular'] else 'no'}[/bold]")
     console.print(f"two-step solve order: [bold]{escape(data['solve_order'])}[/bold]")
     for w in data["warnings"]:
         console.print(f"[yellow]warning:[/yellow] {escape(w)}")
 
 
-def _column(table: Table, header: str) -> None:
-    """A column whose header is plain text: its unit, ``[mm]``, is not taken for markup."""
-    table.add_column(escape(header))
+#: a column of single names: never shrunk or cut (the other columns wrap instead, lists
+#: of names between the names)
+_NAMES = {"no_wrap": True, "overflow": "fold"}
+
+
+def _column(table: Table, header: str, names: bool = False) -> None:
+    """A column whose header is plain text: its unit, ``[mm]``, is not taken for markup.
+    ``names``: its cells are names, kept whole (see :func:`_print_table`)."""
+    table.add_column(escape(header), **(_NAMES if names else {}))
+
+
+def _print_table(console: Console, table: Table) -> None:
+    """Print ``table`` so that no name in it is cut. When it does not fit the console's
+    width as it is, its columns get fixed widths: a name column (no_wrap) its widest
+    cell, every other column at least its longest word and of what is left, up to its
+    widest cell, the column that needs least first. When even that is wider than the console, the table is printed that
+    much wider (lines longer than the terminal) rather than a name shortened to "…"."""
+    wide = console.options.update_width(10 ** 6)
+    ranges = [table._measure_column(console, wide, c) for c in table.columns]
+    extra = table._extra_width
+    if sum(r.maximum for r in ranges) + extra <= console.width:
+        console.print(table)
+        return
+    widths = [r.maximum if c.no_wrap else r.minimum for r, c in zip(ranges, table.columns)]
+    slack = console.width - extra - sum(widths)
+    room = [0 if c.no_wrap else r.maximum - w for r, c, w in zip(ranges, table.columns, widths)]
+    for i in sorted(range(len(room)), key=room.__getitem__):   # fewest lines wrapped
+        give = min(room[i], max(slack, 0))
+        widths[i] += give
+        slack -= give
+    for i, (c, w) in enumerate(zip(table.columns, widths)):
+        c.width = max(1, w - table._get_padding_width(i))
+    need = sum(widths) + extra
+    width = console.width
+    console.width = max(width, need)
+    try:
+        console.print(table)
+    finally:
+        console.width = width
 
 
 def _row(table: Table, *cells: str) -> None:

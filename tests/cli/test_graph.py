@@ -6,7 +6,9 @@ import json
 import pytest
 import yaml
 
-from cli_helpers import MECH_IDS, MECHANISMS, PAPER, error_line, graph_json, ok, run
+from cli_helpers import MECH_DIR, MECH_IDS, MECHANISMS, PAPER, ROOT, error_line, graph_json, ok, run
+
+UR5 = ROOT / "docs" / "examples" / "ur5-bevel-wrist.yaml"   # long names
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 GRAPH_KEYS = {"links", "gear_pairs", "structure_matrix", "actuators", "primary_joints",
@@ -28,6 +30,23 @@ def test_graph_tables(mech):
     for name in [*data["links"], *data["gear_pairs"], *data["actuators"]]:
         assert name in out, name
     assert f"two-step solve order: {data['solve_order']}" in " ".join(out.split())
+
+
+def test_graph_tables_keep_long_names():
+    """At 80 columns (the runner's width) the tables of a mechanism with long names
+    (shoulder_pan_motor, shoulder_lift_joint, ...) cut none of them to "…": name columns
+    keep their width, the other columns wrap, and a table that cannot fit is printed
+    wider."""
+    mech = UR5
+    r = ok("graph", mech)
+    data = graph_json(mech)
+    assert "…" not in r.stdout
+    rows = [line.split("│")[1].strip() for line in r.stdout.splitlines()
+            if line.startswith("│")]
+    for name in [*data["links"], *data["joints"], *data["actuators"], *data["gear_pairs"]]:
+        assert name in rows, name        # the whole name, in one cell of a first column
+    # the tables that fit keep to 80 columns
+    assert any(len(line) <= 80 and line.startswith("┏") for line in r.stdout.splitlines())
 
 
 @pytest.mark.parametrize("mech", MECHANISMS, ids=MECH_IDS)
