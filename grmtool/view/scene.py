@@ -132,8 +132,11 @@ def link_body_points(mech: Mechanism, motion, gears: list[GearShape],
     for i in range(1, L):
         p = mech.parent[i]
         if i <= n:
-            a = mech.p_in_child[i][0]
-            elbow = motion.origin[:, i] - a * motion.rot[:, i, :, 0]
+            # the elbow: o_i's foot on joint i's axis, o_{i-1} + ((o_i - o_{i-1}) . z) z
+            # (= o_i - a x_i for a D-H joint; also on the axis for an origin/axis joint)
+            z = motion.rot[:, p, :, 2]
+            along = np.einsum("pk,pk->p", motion.origin[:, i] - motion.origin[:, p], z)
+            elbow = motion.origin[:, p] + along[:, None] * z
             pieces[i].append(np.stack([motion.origin[:, p], elbow, motion.origin[:, i]], axis=1))
         else:
             # a secondary link's frame sits on its axis; the carrier reaches to it

@@ -8,7 +8,7 @@ import yaml
 
 from cli_helpers import MECH_DIR, MECH_IDS, MECHANISMS, PAPER, ROOT, error_line, graph_json, ok, run
 
-UR5 = ROOT / "docs" / "examples" / "ur5-bevel-wrist.yaml"   # long names
+UR5 = MECH_DIR / "ur5-bevel-wrist.yaml"   # long names
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 GRAPH_KEYS = {"links", "gear_pairs", "structure_matrix", "actuators", "primary_joints",

@@ -193,7 +193,12 @@ def _closed(raw: dict, chosen: set[str]) -> set[str]:
     return out
 
 
-@pytest.mark.parametrize("path", MECHS, ids=[p.stem for p in MECHS])
+#: the shipped files with D-H joints to convert (an imported file is origin/axis already)
+DH_MECHS = [p for p in MECHS
+            if any("dh" in j for j in yaml.safe_load(p.read_text())["joints"].values())]
+
+
+@pytest.mark.parametrize("path", DH_MECHS, ids=[p.stem for p in DH_MECHS])
 def test_files_mixing_both_forms_give_the_same_results(path):
     raw = yaml.safe_load(path.read_text())
     m_dh = compile_mechanism(parse_spec(raw))

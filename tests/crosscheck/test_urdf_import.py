@@ -171,7 +171,7 @@ def test_unusable_urdf_errors(tmp_path, body, words):
 
 # ---- the shipped example: an imported UR5 with a bevel-gear wrist drive -----------------
 
-EXAMPLE = Path(__file__).resolve().parents[2] / "docs" / "examples" / "ur5-bevel-wrist.yaml"
+EXAMPLE = Path(__file__).resolve().parents[2] / "mechanisms" / "ur5-bevel-wrist.yaml"
 
 
 @needs_robots
