@@ -87,8 +87,10 @@ def _print_table(console: Console, table: Table) -> None:
     """Print ``table`` so that no name in it is cut. When it does not fit the console's
     width as it is, its columns get fixed widths: a name column (no_wrap) its widest
     cell, every other column at least its longest word and of what is left, up to its
-    widest cell, the column that needs least first. When even that is wider than the console, the table is printed that
-    much wider (lines longer than the terminal) rather than a name shortened to "…"."""
+    widest cell, the column that needs least first. When even that is wider than the
+    console, the table is printed that much wider (lines longer than the terminal) rather
+    than a name shortened to "…". (Uses rich's Table._measure_column, _extra_width and
+    _get_padding_width: the widths rich itself lays a table out with.)"""
     wide = console.options.update_width(10 ** 6)
     ranges = [table._measure_column(console, wide, c) for c in table.columns]
     extra = table._extra_width
