@@ -190,27 +190,6 @@ def staged_folder(target: Path, force: bool = False):
         shutil.rmtree(old, ignore_errors=True)
 
 
-def write_analysis(r: Results, target: Path, *, plots: bool = True, force: bool = False,
-                   extra_summary: dict | None = None, fmt: str = "csv") -> Path:
-    """Write an analysis folder (actuators, gears, bearings, checks, joints tables,
-    summary.json, plots) for Results already in memory, staged like every output."""
-    from .sink import AnalysisSink
-    with AnalysisSink(Path(target), fmt=fmt, plots=plots, force=force) as sink:
-        sink.add(r)
-        sink.finish(extra_summary)
-    return Path(target)
-
-
-def write_analysis_files(r: Results, folder: Path, *, plots: bool = True,
-                         extra_summary: dict | None = None) -> None:
-    """The files of an analysis folder, written into an existing (already staged)
-    ``folder``."""
-    from .sink import AnalysisSink
-    with AnalysisSink(Path(folder), plots=plots, stage=False) as sink:
-        sink.add(r)
-        sink.finish(extra_summary)
-
-
 # ---------------------------------------------------------------- reading a folder back
 ANALYSIS_TABLES = ("actuators", "gears", "bearings", "checks", "joints")
 

@@ -1,4 +1,5 @@
-"""The Results of an analysis: named arrays with units and frames, and their writers."""
+"""The Results of an analysis: named arrays with units and frames (the writers are in
+output.py and sink.py)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field

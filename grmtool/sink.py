@@ -344,3 +344,13 @@ class AnalysisSink:
         (self.folder / MARKER).write_text(json.dumps(out, indent=2))
         self.summary = out
         return out
+
+
+def write_analysis_files(r: Results, folder: Path, *, plots: bool = True,
+                         extra_summary: dict | None = None) -> None:
+    """The files of an analysis folder, written into an existing (already staged)
+    ``folder``. (Here, not in output.py, so that output.py does not import this module
+    back: sink -> output, one way.)"""
+    with AnalysisSink(Path(folder), plots=plots, stage=False) as sink:
+        sink.add(r)
+        sink.finish(extra_summary)

@@ -37,19 +37,20 @@ class _OneLineErrors(typer.core.TyperGroup):
     """Usage errors (a bad option, a missing argument) as one line on stderr, exit 2."""
 
     def main(self, *args, standalone_mode: bool = True, **kwargs):
-        try:
-            from typer._click.exceptions import ClickException, NoArgsIsHelpError
-            from typer.exceptions import Abort
-        except ImportError:                      # typer with a separate click
-            from click.exceptions import Abort, ClickException, NoArgsIsHelpError
+        # click's usage errors, by typer's public names only (typer >= 0.2x ships its own
+        # click, older ones use the click package): the ClickException base of
+        # typer.BadParameter; "no arguments, so help" is the click error of that name.
+        ClickException = next(c for c in typer.BadParameter.__mro__
+                              if c.__name__ == "ClickException")
+        Abort = typer.Abort
         if not standalone_mode:
             return super().main(*args, standalone_mode=False, **kwargs)
         try:
             rv = super().main(*args, standalone_mode=False, **kwargs)
-        except NoArgsIsHelpError as exc:
-            exc.show()
-            sys.exit(exc.exit_code)
         except ClickException as exc:
+            if any(c.__name__ == "NoArgsIsHelpError" for c in type(exc).__mro__):
+                exc.show()
+                sys.exit(exc.exit_code)
             ctx = getattr(exc, "ctx", None)
             hint = f" (see: {ctx.command_path} --help)" if ctx is not None else ""
             print(f"error: {exc.format_message()}{hint}", file=sys.stderr)
@@ -63,34 +64,7 @@ class _OneLineErrors(typer.core.TyperGroup):
 app = typer.Typer(cls=_OneLineErrors, add_completion=False, no_args_is_help=True,
                   pretty_exceptions_enable=False, help="Design analysis of geared robotic mechanisms: structure, two-step"
                        " inverse dynamics, gear, bearing and motor loads.")
-_state = {"debug": False}
-
-
-def _user_errors(fn):
-    """Map library errors to one line on stderr and exit code 2 (``--debug``: traceback)."""
-    import functools
-
-    @functools.wraps(fn)
-    def wrapper(*args, **kwargs):
-        from ..errors import GrmError
-        try:
-            return fn(*args, **kwargs)
-        except GrmError as exc:
-            if _state["debug"]:
-                raise
-            _console(stderr=True).print(f"error: {exc}", soft_wrap=True, markup=False)
-            raise typer.Exit(2) from None
-        except KeyboardInterrupt:
-            _console(stderr=True).print("interrupted; no results were written", markup=False)
-            raise typer.Exit(130) from None
-        except OSError as exc:                   # a full disk, a vanished folder, ...
-            if _state["debug"]:
-                raise
-            where = f"{exc.filename}: " if exc.filename else ""
-            _console(stderr=True).print(f"error: {where}{exc.strerror or exc}", soft_wrap=True,
-                                        markup=False)
-            raise typer.Exit(2) from None
-    return wrapper
+from .common import _state, _user_errors  # noqa: E402  (shared with the other command modules)
 
 
 class MethodChoice(str, Enum):
@@ -98,17 +72,13 @@ class MethodChoice(str, Enum):
     simultaneous = "simultaneous"
 
 
-# inverse-dynamics engines, from the one list (grmtool.dynamics.ENGINES)
-from ..dynamics import ENGINES as _ENGINES  # noqa: E402
-EngineChoice = Enum("EngineChoice", {e: e for e in _ENGINES}, type=str)
+from .common import EngineChoice  # noqa: E402  (the one list of engines)
 _ENGINE_HELP = ("Engine of the two-step method: auto (the numpy reference for short runs, the"
                 " mechanism's compiled kernel once it pays back or is cached), generated,"
                 " compiled or numpy.")
 
 
-class AngleUnit(str, Enum):
-    rad = "rad"
-    deg = "deg"
+from .common import AngleUnit  # noqa: E402
 
 
 class Space(str, Enum):
@@ -126,9 +96,7 @@ class Profile(str, Enum):
     trapezoid = "trapezoid"
 
 
-def _console(stderr: bool = False):
-    from rich.console import Console
-    return Console(stderr=stderr, highlight=False)
+from .common import _console  # noqa: E402
 
 
 def _print_version(value: bool) -> None:

@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .app import _console, _user_errors
+from .common import _console, _user_errors
 
 
 class ExportFormat(str, Enum):

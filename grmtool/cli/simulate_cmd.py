@@ -7,7 +7,7 @@ from typing import Annotated, Optional
 
 import typer
 
-from .app import AngleUnit, _console, _user_errors
+from .common import AngleUnit, _console, _user_errors
 
 
 def _numbers(text: str | None, key: str) -> list[float] | float | None:

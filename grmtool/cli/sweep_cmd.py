@@ -12,10 +12,10 @@ from typing import Annotated, Optional
 
 import typer
 
-from .app import _console, _user_errors
+from .common import _console, _user_errors
 
 
-from .app import EngineChoice as Engine  # noqa: E402  (the one list of engines)
+from .common import EngineChoice as Engine  # noqa: E402  (the one list of engines)
 
 
 class TableFormat(str, Enum):

@@ -22,8 +22,8 @@ class LinkMotion:
     ``rot``: (N, L, 3, 3) link frame in the world (a secondary link's frame does not spin
     with it). ``omega``/``omega_dot``: angular velocity/acceleration of the body (a
     secondary link's includes its spin). ``origin``/``com``: positions; ``v_com``:
-    velocity; ``a_com``: acceleration minus gravity. ``joint_rate``/``joint_acc``: (N, J)
-    rates of every joint, [primary; secondary] = G θ̇.
+    velocity; ``a_com``: acceleration minus gravity. ``joint_rate``: (N, J) rates of every
+    joint, [primary; secondary] = G θ̇.
     """
 
     rot: np.ndarray
@@ -31,12 +31,10 @@ class LinkMotion:
     omega: np.ndarray
     omega_dot: np.ndarray
     v_origin: np.ndarray
-    a_origin: np.ndarray
     com: np.ndarray
     v_com: np.ndarray
     a_com: np.ndarray
     joint_rate: np.ndarray
-    joint_acc: np.ndarray
 
 
 def _rotate(R: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -96,7 +94,7 @@ def link_motion(mech: Mechanism, theta: np.ndarray, theta_d: np.ndarray,
     com = origin + com_arm
     v_com = v_o + np.cross(omega, com_arm)
     a_com = a_o + np.cross(omega_dot, com_arm) + np.cross(omega, np.cross(omega, com_arm))
-    return LinkMotion(rot, origin, omega, omega_dot, v_o, a_o, com, v_com, a_com, rate, acc)
+    return LinkMotion(rot, origin, omega, omega_dot, v_o, com, v_com, a_com, rate)
 
 
 def inertia_wrenches(mech: Mechanism, motion: LinkMotion) -> tuple[np.ndarray, np.ndarray]:

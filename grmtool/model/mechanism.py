@@ -165,11 +165,5 @@ class Mechanism:
     def primary_joint_names(self) -> tuple[str, ...]:
         return self.joint_names[: self.n_primary]
 
-    def is_primary_joint(self, j: int) -> bool:
-        return j < self.n_primary
-
     def link_index(self, name: str) -> int:
         return self.link_names.index(name)
-
-    def joint_index(self, name: str) -> int:
-        return self.joint_names.index(name)

@@ -139,7 +139,7 @@ def write_report(report: Report, target: Path, *, plots: bool = True, force: boo
                 else:
                     shutil.copy2(item, tmp / item.name)
         if analysis is not None:
-            from ..output import write_analysis_files
+            from ..sink import write_analysis_files
             write_analysis_files(analysis, tmp, plots=plots, extra_summary=analysis_extra)
         _write(report, tmp, plots, results if results is not None else analysis)
     return target

@@ -83,7 +83,7 @@ __all__ = ["LOAD_COLUMNS", "read_trajectory_csv", "write_trajectory_csv", "valid
 LOAD_COLUMNS = ("load_fx", "load_fy", "load_fz", "load_mx", "load_my", "load_mz")
 
 _BLOCK = 65536
-_ANGLE_UNITS = {"rad": 1.0, "deg": np.pi / 180.0}
+ANGLE_UNITS = {"rad": 1.0, "deg": np.pi / 180.0}
 #: |joint angle| (rad) and |joint speed| (rad/s) beyond which a column read in radians
 #: looks like degrees: two turns, and about 2900 deg/s
 MAX_PLAUSIBLE_ANGLE = 4 * np.pi
@@ -100,12 +100,12 @@ _UNIT_SPELLINGS = {
 MAX_VALUE = 1e9
 
 
-def _too_large(v: float) -> str:
+def too_large(v: float) -> str:
     return (f"{v:g} is too large: trajectory values are at most {MAX_VALUE:g} in size (s, rad,"
             " rad/s, rad/s², N, N m); a wrong unit or a typo?")
 
 
-def _check_derived(t, vel, acc, has_vel, has_acc, coords, file, first_line,
+def check_derived(t, vel, acc, has_vel, has_acc, coords, file, first_line,
                    parquet: bool = False) -> None:
     """Rates derived by spline must stay within MAX_VALUE: samples too close in time or a
     jump in position give huge or non-finite rates. ``first_line``: the file line (CSV)
@@ -135,7 +135,7 @@ def valid_columns(coordinate_names: Sequence[str]) -> list[str]:
     return names + list(LOAD_COLUMNS)
 
 
-def _check_names(coords: Sequence[str], what: str, file: str) -> list[str]:
+def check_names(coords: Sequence[str], what: str, file: str) -> list[str]:
     valid = valid_columns(coords)
     seen: set[str] = set()
     for name in valid:
@@ -203,7 +203,7 @@ def _strip_unit(name: str, coords: Sequence[str], file: str, lineno: int | None,
     return base
 
 
-def _parse_header(line: str, lineno: int, file: str, valid: list[str], required: list[str],
+def parse_header(line: str, lineno: int, file: str, valid: list[str], required: list[str],
                   space: str, joint_names: Sequence[str],
                   actuator_names: Sequence[str] | None,
                   units: dict[str, str] | None = None) -> list[str]:
@@ -276,7 +276,7 @@ def _read_lines(path: Any, file: str) -> list[str]:
     return text.split("\n")
 
 
-def _is_blank(line: str) -> bool:
+def is_blank(line: str) -> bool:
     return not line.strip(" \t,")
 
 
@@ -320,7 +320,7 @@ def _locate_bad_row(block: list[str], first_line: int, names: list[str], file: s
                 raise TrajectoryError(why, file=file, key=names[j], line=lineno)
 
 
-def _parse_numbers(data: list[str], first_line: int, names: list[str], file: str) -> np.ndarray:
+def parse_numbers(data: list[str], first_line: int, names: list[str], file: str) -> np.ndarray:
     """Parse the data rows (line ``first_line`` onwards) into an (M, k) float64 array."""
     k = len(names)
     m = len(data)
@@ -379,7 +379,7 @@ def read_trajectory_csv(path: str | os.PathLike[str], joint_names: Sequence[str]
     n = len(joint_names)
     if n < 1:
         raise ValueError("joint_names must name at least one primary joint")
-    if angle_unit not in _ANGLE_UNITS:
+    if angle_unit not in ANGLE_UNITS:
         raise TrajectoryError(f"unknown angle unit '{angle_unit}'; use 'rad' or 'deg'",
                               file=file, key="angle_unit")
     if space not in _SPACES:
@@ -398,11 +398,11 @@ def read_trajectory_csv(path: str | os.PathLike[str], joint_names: Sequence[str]
     else:
         coords = joint_names
         what = "joint"
-    valid = _check_names(coords, what, file)
+    valid = check_names(coords, what, file)
     required = ["t", *coords]
 
     lines = _read_lines(path, file)
-    while lines and _is_blank(lines[-1]):
+    while lines and is_blank(lines[-1]):
         lines.pop()
     first = 0
     while first < len(lines) and not lines[first].strip():
@@ -412,14 +412,14 @@ def read_trajectory_csv(path: str | os.PathLike[str], joint_names: Sequence[str]
                               f"and at least one row", file=file, line=1)
     header_line = first + 1
     units: dict[str, str] = {}
-    names = _parse_header(lines[first], header_line, file, valid, required, space,
+    names = parse_header(lines[first], header_line, file, valid, required, space,
                           joint_names, actuator_names, units)
     data = lines[first + 1:]
     m = len(data)
     if m == 0:
         raise TrajectoryError("the file has a header but no data rows", file=file,
                               line=header_line + 1)
-    table = _parse_numbers(data, header_line + 1, names, file)
+    table = parse_numbers(data, header_line + 1, names, file)
 
     bad = ~np.isfinite(table)
     if bad.any():
@@ -429,7 +429,7 @@ def read_trajectory_csv(path: str | os.PathLike[str], joint_names: Sequence[str]
     big = np.abs(table) > MAX_VALUE
     if big.any():
         r, c = np.unravel_index(int(np.argmax(big)), big.shape)
-        raise TrajectoryError(_too_large(float(table[r, c])), file=file, key=names[c],
+        raise TrajectoryError(too_large(float(table[r, c])), file=file, key=names[c],
                               line=header_line + 1 + int(r))
     col = {name: i for i, name in enumerate(names)}
     t = table[:, col["t"]]
@@ -470,7 +470,7 @@ def read_trajectory_csv(path: str | os.PathLike[str], joint_names: Sequence[str]
                 f"{MIN_SPLINE_SAMPLES} rows; the file has {m}. Add rows, or give the columns "
                 f"{', '.join(missing)}", file=file, key=missing[0], line=header_line + m)
         vel, acc = fill_rates(t, pos, vel, acc, has_vel, has_acc)
-        _check_derived(t, vel, acc, has_vel, has_acc, coords, file, header_line + 1)
+        check_derived(t, vel, acc, has_vel, has_acc, coords, file, header_line + 1)
 
     if a_matrix is not None:
         cond = np.linalg.cond(a_matrix)
@@ -498,7 +498,7 @@ def apply_column_units(table: np.ndarray, names: list[str], units: dict[str, str
     for i, name in enumerate(names):
         if name == "t" or name in LOAD_COLUMNS:
             continue
-        factor = _ANGLE_UNITS[units.get(name, angle_unit)]
+        factor = ANGLE_UNITS[units.get(name, angle_unit)]
         if factor != 1.0:
             table[:, i] *= factor
 

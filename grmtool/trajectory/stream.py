@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 
 from grmtool.errors import TrajectoryError
-from grmtool.trajectory.csvio import (LOAD_COLUMNS, MAX_VALUE, _ANGLE_UNITS, _check_derived, load_arrays,
-                                      _check_names, _is_blank, _parse_header, _parse_numbers,
-                                      _too_large, DegreeCheck, apply_column_units)
+from grmtool.trajectory.csvio import (LOAD_COLUMNS, MAX_VALUE, ANGLE_UNITS, check_derived, load_arrays,
+                                      check_names, is_blank, parse_header, parse_numbers,
+                                      too_large, DegreeCheck, apply_column_units)
 from grmtool.trajectory.trajectory import MIN_SPLINE_SAMPLES, Trajectory, fill_rates
 
 HALO = 64
@@ -72,7 +72,7 @@ def _csv_tables(path, file: str, valid, required, space, joint_names, actuator_n
                                   " and at least one row", file=file, line=1)
         if len(header) > MAX_LINE_CHARS:
             raise _long_line(len(header), file, lineno)
-        names = _parse_header(header, lineno, file, valid, required, space, joint_names,
+        names = parse_header(header, lineno, file, valid, required, space, joint_names,
                               actuator_names, units)
         block: list[str] = []
         first = lineno + 1
@@ -84,7 +84,7 @@ def _csv_tables(path, file: str, valid, required, space, joint_names, actuator_n
                 line = raw.rstrip("\n")
                 if len(line) > MAX_LINE_CHARS:
                     raise _long_line(len(line), file, lineno)
-                if _is_blank(line):
+                if is_blank(line):
                     if blank_at is None:
                         blank_at = lineno
                     continue
@@ -93,14 +93,14 @@ def _csv_tables(path, file: str, valid, required, space, joint_names, actuator_n
                                           line=blank_at)
                 block.append(line)
                 if len(block) >= chunk_rows:
-                    yield names, first, _parse_numbers(block, first, names, file)
+                    yield names, first, parse_numbers(block, first, names, file)
                     any_rows = True
                     first = lineno + 1
                     block = []
         except UnicodeDecodeError as exc:
             raise _not_utf8(path, file, exc) from None
         if block:
-            yield names, first, _parse_numbers(block, first, names, file)
+            yield names, first, parse_numbers(block, first, names, file)
             any_rows = True
         if not any_rows:
             raise TrajectoryError("the file has a header but no data rows", file=file,
@@ -141,7 +141,7 @@ def _parquet_tables(path, file: str, valid, required, space, joint_names, actuat
         raise TrajectoryError(f"cannot read the file as Parquet ({exc})", file=file) from None
     names = list(pf.schema_arrow.names)
     # a Parquet file has no lines: errors name the column, and the row where there is one
-    clean = _parse_header(",".join('"' + n.replace('"', '""') + '"' for n in names), None, file,
+    clean = parse_header(",".join('"' + n.replace('"', '""') + '"' for n in names), None, file,
                           valid, required, space, joint_names, actuator_names, units)
     import pyarrow.types as pat
     for name, field in zip(names, pf.schema_arrow):
@@ -177,7 +177,7 @@ def _check_table(table, names, first_line, file, t_prev, parquet: bool):
     big = np.abs(table) > MAX_VALUE
     if big.any():
         r, c = np.unravel_index(int(np.argmax(big)), big.shape)
-        raise TrajectoryError(_too_large(float(table[r, c])) + row_word(int(r)), file=file,
+        raise TrajectoryError(too_large(float(table[r, c])) + row_word(int(r)), file=file,
                               key=names[c], line=where(int(r)))
     t = table[:, names.index("t")]
     full = t if t_prev is None else np.concatenate([[t_prev], t])
@@ -225,7 +225,7 @@ def iter_trajectory(path: str | os.PathLike[str], joint_names: Sequence[str], *,
     concatenate to what :func:`read_trajectory_csv` returns for the whole file."""
     file = str(path)
     joint_names = list(joint_names)
-    if angle_unit not in _ANGLE_UNITS:
+    if angle_unit not in ANGLE_UNITS:
         raise TrajectoryError(f"unknown angle unit '{angle_unit}'; use 'rad' or 'deg'",
                               file=file, key="angle_unit")
     a_t = None
@@ -242,7 +242,7 @@ def iter_trajectory(path: str | os.PathLike[str], joint_names: Sequence[str], *,
     else:
         raise TrajectoryError(f"unknown trajectory space '{space}'; use 'joints' or"
                               " 'actuators'", file=file, key="space")
-    valid = _check_names(coords, what, file)
+    valid = check_names(coords, what, file)
     required = ["t", *coords]
     kind = trajectory_format(path, fmt)
     units: dict[str, str] = {}
@@ -309,7 +309,7 @@ def _finish(chunk, tail, nxt, to_theta, file, coords, parquet) -> Trajectory:
         wa = np.zeros_like(wp)
         wv, wa = fill_rates(wt, wp, wv, wa, has_vel, has_acc)
         sl = slice(lo, lo + len(t))
-        _check_derived(t, wv[sl], wa[sl], has_vel, has_acc, coords, file, first, parquet)
+        check_derived(t, wv[sl], wa[sl], has_vel, has_acc, coords, file, first, parquet)
         vel = np.where(has_vel, vel, wv[sl])
         acc = np.where(has_acc, acc, wa[sl])
     return Trajectory(t=t, theta=to_theta(pos), theta_d=to_theta(vel), theta_dd=to_theta(acc),

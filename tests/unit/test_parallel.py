@@ -81,7 +81,7 @@ def test_streamed_with_reused_buffers_equals_one_call(tmp_path):
     and spectra equal those of one in-memory call, written at once."""
     import json
     from grmtool.analysis import analyze_file
-    from grmtool.output import write_analysis_files
+    from grmtool.sink import write_analysis_files
     from grmtool.sink import AnalysisSink, TableOptions
     from grmtool.spectra import SpectraCollector
     from grmtool.trajectory.cycle import Dwell, Move, duty_cycle

@@ -1,0 +1,55 @@
+"""What the command modules share: the error mapping, the console, the choices.
+
+app.py registers the command modules (sweep_cmd, simulate_cmd, interop_cmd); they and
+app.py import this module, so no command module imports app.py back.
+"""
+from __future__ import annotations
+
+from enum import Enum
+
+import typer
+
+from ..dynamics import ENGINES as _ENGINES
+
+_state = {"debug": False}   # set by the app's --debug
+
+
+def _user_errors(fn):
+    """Map library errors to one line on stderr and exit code 2 (``--debug``: traceback)."""
+    import functools
+
+    @functools.wraps(fn)
+    def wrapper(*args, **kwargs):
+        from ..errors import GrmError
+        try:
+            return fn(*args, **kwargs)
+        except GrmError as exc:
+            if _state["debug"]:
+                raise
+            _console(stderr=True).print(f"error: {exc}", soft_wrap=True, markup=False)
+            raise typer.Exit(2) from None
+        except KeyboardInterrupt:
+            _console(stderr=True).print("interrupted; no results were written", markup=False)
+            raise typer.Exit(130) from None
+        except OSError as exc:                   # a full disk, a vanished folder, ...
+            if _state["debug"]:
+                raise
+            where = f"{exc.filename}: " if exc.filename else ""
+            _console(stderr=True).print(f"error: {where}{exc.strerror or exc}", soft_wrap=True,
+                                        markup=False)
+            raise typer.Exit(2) from None
+    return wrapper
+
+
+# inverse-dynamics engines, from the one list (grmtool.dynamics.ENGINES)
+EngineChoice = Enum("EngineChoice", {e: e for e in _ENGINES}, type=str)
+
+
+class AngleUnit(str, Enum):
+    rad = "rad"
+    deg = "deg"
+
+
+def _console(stderr: bool = False):
+    from rich.console import Console
+    return Console(stderr=stderr, highlight=False)
