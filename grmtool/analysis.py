@@ -8,6 +8,7 @@ import numpy as np
 
 from .dynamics import ENGINES, checks
 from .dynamics.kinematics import inertia_wrenches, link_motion
+from .dynamics.loads import mesh_force_local
 from .dynamics.simultaneous import simultaneous
 from .dynamics.two_step import two_step
 from .errors import TrajectoryError
@@ -128,9 +129,7 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     else:
         sol = simultaneous(mech, motion, f_star, n_star, load_force, load_moment)
         tangential, xi = sol.tangential, sol.motor_torque
-        gs = mech.gears
-        mag = np.abs(tangential)
-        mesh_local = np.stack([gs.radial_coef * mag, tangential, gs.axial_coef * mag], axis=-1)
+        mesh_local = mesh_force_local(mech, tangential)
         jf, jm = sol.joint_force, sol.joint_moment
         axial_res = np.zeros_like(jm[:, :, 2])      # the axial balance is one of its equations
         inconsistent = sol.inconsistent
@@ -139,21 +138,33 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     power = xi * speed
     p_load = checks.load_power(mech, motion, load_force, load_moment)
     residual = checks.power_residual(power, p_load, checks.energy_rate(motion, f_star, n_star))
+    return build_results(
+        mech, t, method, xi, speed, power, tangential, mesh_local[:, :, 0], mesh_local[:, :, 2],
+        jf, jm[:, :, :2], checks.kinetic_energy(mech, motion),
+        checks.potential_energy(mech, motion), residual,
+        np.abs(axial_res).max(axis=1) if axial_res.size else np.zeros(N),
+        theta @ mech.G.T, motion.joint_rate, rates_derived, timings, inconsistent)
+
+
+def build_results(mech: Mechanism, t, method: str, motor_torque, motor_speed, motor_power,
+                  tangential, radial, axial, joint_force, joint_moment, kinetic_energy,
+                  potential_energy, power_residual, axial_residual, joint_angle, joint_rate,
+                  rates_derived: bool, timings: dict, inconsistent=None) -> Results:
+    """The one place Results are made from an engine's arrays (numpy reference,
+    simultaneous method, compiled kernels): names and units attached, nothing computed."""
     acts, pairs = mech.actuator_names, mech.gears.names
     return Results(
         mechanism=mech, t=t, method=method,
-        motor_torque=Named(acts, xi, "N m", "actuator"),
-        motor_speed=Named(acts, speed, "rad/s", "actuator"),
-        motor_power=Named(acts, power, "W", "actuator"),
+        motor_torque=Named(acts, motor_torque, "N m", "actuator"),
+        motor_speed=Named(acts, motor_speed, "rad/s", "actuator"),
+        motor_power=Named(acts, motor_power, "W", "actuator"),
         tangential=Named(pairs, tangential, "N", "gear pair"),
-        radial=Named(pairs, mesh_local[:, :, 0], "N", "gear pair"),
-        axial=Named(pairs, mesh_local[:, :, 2], "N", "gear pair"),
-        joint_force=jf, joint_moment=jm[:, :, :2],
-        kinetic_energy=checks.kinetic_energy(mech, motion),
-        potential_energy=checks.potential_energy(mech, motion),
-        power_residual=residual,
-        axial_residual=np.abs(axial_res).max(axis=1) if axial_res.size else np.zeros(N),
-        joint_angle=theta @ mech.G.T, joint_rate=motion.joint_rate,
+        radial=Named(pairs, radial, "N", "gear pair"),
+        axial=Named(pairs, axial, "N", "gear pair"),
+        joint_force=joint_force, joint_moment=joint_moment,
+        kinetic_energy=kinetic_energy, potential_energy=potential_energy,
+        power_residual=power_residual, axial_residual=axial_residual,
+        joint_angle=joint_angle, joint_rate=joint_rate,
         inconsistent=inconsistent, rates_derived=rates_derived, timings=timings)
 
 
@@ -203,22 +214,13 @@ def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_momen
     elapsed = time.perf_counter() - tic
     if o is None:
         return None
-    acts, pairs = mech.actuator_names, mech.gears.names
     xi, speed = o["motor_torque"], o["motor_speed"]
-    return Results(
-        mechanism=mech, t=t, method="two-step",
-        motor_torque=Named(acts, xi, "N m", "actuator"),
-        motor_speed=Named(acts, speed, "rad/s", "actuator"),
-        motor_power=Named(acts, xi * speed, "W", "actuator"),
-        tangential=Named(pairs, o["tangential"], "N", "gear pair"),
-        radial=Named(pairs, o["radial"], "N", "gear pair"),
-        axial=Named(pairs, o["axial"], "N", "gear pair"),
-        joint_force=o["joint_force"], joint_moment=o["joint_moment"],
-        kinetic_energy=o["kinetic_energy"], potential_energy=o["potential_energy"],
-        power_residual=o["power_residual"], axial_residual=o["axial_residual"],
+    return build_results(
+        mech, t, "two-step", xi, speed, xi * speed, o["tangential"], o["radial"], o["axial"],
+        o["joint_force"], o["joint_moment"], o["kinetic_energy"], o["potential_energy"],
+        o["power_residual"], o["axial_residual"],
         # (J, n) @ (n, N), transposed: ten times faster than (N, n) @ (n, J) for small n
-        joint_angle=(mech.G @ theta.T).T, joint_rate=(mech.G @ theta_d.T).T,
-        rates_derived=rates_derived, timings={"dynamics": elapsed})
+        (mech.G @ theta.T).T, (mech.G @ theta_d.T).T, rates_derived, {"dynamics": elapsed})
 
 
 CHUNK_SAMPLES = 100_000
