@@ -16,6 +16,7 @@ a ``sizing`` metric whose ``columns`` are e.g. ``sizing.g41.safety_bending`` wit
 from __future__ import annotations
 
 import importlib
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
@@ -39,6 +40,11 @@ class Metric:
     #: NaN means "not applicable / not rated" (an empty cell, never an error of the
     #: variant); other metrics' non-finite values make the variant an ``error``.
     nullable: bool = False
+    #: over a duty-cycle file's mixture of motions (docs/sweep.md): ``"worst"`` the worst
+    #: of the motions' values (peaks), ``"rms"`` √(Σ share · value²) (RMS over the
+    #: operating time), ``"joined"`` computed on the equivalent cycle of
+    #: :func:`grmtool.mixture.mixture_results` (Miner's rule: sizing)
+    mixture: Literal["worst", "rms", "joined"] = "joined"
 
 
 METRICS: dict[str, Metric] = {}
@@ -80,12 +86,13 @@ def _per(name: str, names, values: np.ndarray) -> dict[str, float]:
     return {f"{name}.{n}": float(v) for n, v in zip(names, values)}
 
 
-def _actuator_metric(name: str, attr: str, reduce, unit: str, doc: str) -> Metric:
+def _actuator_metric(name: str, attr: str, reduce, unit: str, doc: str,
+                     mixture: str = "worst") -> Metric:
     return Metric(
         name,
         columns=lambda m: [f"{name}.{a}" for a in m.actuator_names],
         compute=lambda r: _per(name, getattr(r, attr).names, reduce(getattr(r, attr).array)),
-        unit=unit, doc=doc)
+        unit=unit, doc=doc, mixture=mixture)
 
 
 def _bearing_metric(name: str, field: str, unit: str, doc: str) -> Metric:
@@ -95,18 +102,19 @@ def _bearing_metric(name: str, field: str, unit: str, doc: str) -> Metric:
                   "tilt": np.hypot(mo[..., 0], mo[..., 1])}[field]
         return _per(name, r.mechanism.joint_names, _peak(series))
     return Metric(name, columns=lambda m: [f"{name}.{j}" for j in m.joint_names],
-                  compute=compute, unit=unit, doc=doc)
+                  compute=compute, unit=unit, doc=doc, mixture="worst")
 
 
 for _m in (
     _actuator_metric("peak_torque", "motor_torque", _peak, "N m", "peak |motor torque|"),
-    _actuator_metric("rms_torque", "motor_torque", _rms, "N m", "RMS motor torque"),
+    _actuator_metric("rms_torque", "motor_torque", _rms, "N m", "RMS motor torque",
+                     mixture="rms"),
     _actuator_metric("peak_speed", "motor_speed", _peak, "rad/s", "peak |motor speed|"),
     Metric("peak_tangential",
            columns=lambda m: [f"peak_tangential.{g}" for g in m.gears.names],
            compute=lambda r: _per("peak_tangential", r.tangential.names,
                                   _peak(r.tangential.array)),
-           unit="N", doc="peak |tangential mesh force| per gear pair"),
+           unit="N", doc="peak |tangential mesh force| per gear pair", mixture="worst"),
     _bearing_metric("peak_radial", "radial", "N", "peak radial bearing force per joint"),
     _bearing_metric("peak_axial", "axial", "N", "peak |axial bearing force| per joint"),
     _bearing_metric("peak_tilt", "tilt", "N m", "peak tilting moment per joint"),
@@ -149,6 +157,25 @@ register_metric(Metric("sizing", columns=_sizing_columns, compute=_sizing_comput
                        doc="the sizing report: sizing.pass (1/0), sizing.checked (1/0) and"
                        " each gear pair's safety margins (lewis, bending, contact; empty"
                        " where not rated)"))
+
+
+def mixture_values(metric: Metric, per_motion: list[dict[str, float]], shares,
+                   joined: Callable[[], Results]) -> dict[str, float]:
+    """The value of ``metric`` over a mixture from its values per motion (in the order of
+    ``shares``, the motions' shares of the operating time), by ``metric.mixture``;
+    ``joined()`` gives the mixture's equivalent cycle (called only when needed)."""
+    if metric.mixture == "joined":
+        return {k: float(v) for k, v in metric.compute(joined()).items()}
+    out: dict[str, float] = {}
+    for col in per_motion[0]:
+        vals = [float(p[col]) for p in per_motion]
+        if any(v != v for v in vals):
+            out[col] = float("nan")
+        elif metric.mixture == "rms":
+            out[col] = math.sqrt(math.fsum(s * v * v for s, v in zip(shares, vals)))
+        else:
+            out[col] = max(vals) if metric.worst == "max" else min(vals)
+    return out
 
 
 def accumulate(acc: dict[str, float], metric: Metric, values: dict[str, float]) -> None:

@@ -42,6 +42,57 @@ class Context:
 
 
 @dataclass(frozen=True)
+class MixtureInput:
+    """A sweep trajectory that is a duty-cycle file (:mod:`grmtool.mixture`): its motions
+    (name, share, ...) with their trajectories, read once by the client."""
+
+    motions: tuple                       # of grmtool.mixture.Motion
+    trajectories: tuple[Trajectory, ...]
+
+    @property
+    def samples(self) -> int:
+        return sum(int(t.t.shape[0]) for t in self.trajectories)
+
+    @property
+    def warnings(self) -> tuple[str, ...]:
+        return tuple(w for t in self.trajectories for w in t.warnings)
+
+
+def read_whole_trajectory(path, mech: Mechanism, angle_unit: str = "rad",
+                          space: str = "joints") -> Trajectory:
+    """A trajectory file (CSV or Parquet) read whole."""
+    from ..trajectory.stream import iter_trajectory
+    parts = list(iter_trajectory(path, mech.primary_joint_names, angle_unit=angle_unit,
+                                 space=space, actuator_names=mech.actuator_names,
+                                 structure_matrix=mech.A))
+    if len(parts) == 1:
+        return parts[0]
+
+    def cat(name):
+        arrays = [getattr(p, name) for p in parts]
+        return None if arrays[0] is None else np.concatenate(arrays)
+    last = parts[-1]
+    return Trajectory(t=cat("t"), theta=cat("theta"), theta_d=cat("theta_d"),
+                      theta_dd=cat("theta_dd"), load_force=cat("load_force"),
+                      load_moment=cat("load_moment"),
+                      rates_derived=any(p.rates_derived for p in parts), source=last.source,
+                      derived=tuple(dict.fromkeys(d for p in parts for d in p.derived)),
+                      warnings=last.warnings)
+
+
+def _read_mixture_input(path: Path, mech: Mechanism) -> MixtureInput:
+    from ..mixture import read_mixture
+    motions = read_mixture(path)
+    return MixtureInput(tuple(motions), tuple(
+        read_whole_trajectory(m.trajectory, mech, m.angle_unit, m.space) for m in motions))
+
+
+def motion_column(column: str, motion: str) -> str:
+    """The column of a metric over one motion of a mixture: ``<column>.<motion>``."""
+    return f"{column}.{motion}"
+
+
+@dataclass(frozen=True)
 class SweepPlan:
     spec: SweepSpec
     file: str
@@ -64,6 +115,14 @@ def _trajectory_digest(traj: Trajectory) -> str:
     for a in (traj.t, traj.theta, traj.theta_d, traj.theta_dd, traj.load_force,
               traj.load_moment):
         h.update(b"-" if a is None else np.ascontiguousarray(a, dtype=float).tobytes())
+    return h.hexdigest()
+
+
+def _mixture_digest(mix: MixtureInput) -> str:
+    h = hashlib.sha256()
+    for m, t in zip(mix.motions, mix.trajectories):
+        h.update(f"{m.name}|{m.share!r}|".encode())
+        h.update(_trajectory_digest(t).encode())
     return h.hexdigest()
 
 
@@ -135,10 +194,14 @@ def plan_sweep(path: str | Path, max_variants: int | None = None) -> SweepPlan:
     paths = {p.column: check_path(base, p, i, lines, file, mech_file)
              for i, p in enumerate(spec.parameters)}
 
+    from ..mixture import is_mixture_file
     trajectories = []
     for t in spec.trajectory_specs():
-        traj = read_trajectory_csv(folder / t.path, mech.primary_joint_names,
-                                   angle_unit=t.angle_unit)
+        if is_mixture_file(t.path):          # a duty-cycle file: a mixture of motions
+            traj = _read_mixture_input(folder / t.path, mech)
+        else:
+            traj = read_trajectory_csv(folder / t.path, mech.primary_joint_names,
+                                       angle_unit=t.angle_unit)
         trajectories.append((t.path, traj))
 
     names = list(spec.metrics) if spec.metrics is not None else list(DEFAULT_METRICS)
@@ -150,6 +213,17 @@ def plan_sweep(path: str | Path, max_variants: int | None = None) -> SweepPlan:
             raise SweepError(exc.args[0], file=file, key=f"metrics[{i}]",
                              line=lines.line_of(("metrics", i))) from None
         metric_columns += metric.columns(mech)
+    motion_names = list(dict.fromkeys(m.name for _, tr in trajectories
+                                      if isinstance(tr, MixtureInput) for m in tr.motions))
+    overall = list(metric_columns)
+    for motion in motion_names:
+        for col in overall:
+            name = motion_column(col, motion)
+            if name in metric_columns:
+                raise SweepError(f"the column {name!r} of motion '{motion}' is also another"
+                                 " metric's column; rename the motion", file=file,
+                                 key="trajectories")
+            metric_columns.append(name)
     param_columns = [p.column for p in spec.parameters]
     for i, col in enumerate(param_columns):
         if col in metric_columns or col in RESERVED_COLUMNS:
@@ -175,13 +249,15 @@ def plan_sweep(path: str | Path, max_variants: int | None = None) -> SweepPlan:
     columns = Columns(
         ("variant",) + tuple(param_columns) + tuple(metric_columns) + ("status", "error", "seconds"),
         ("int",) + tuple(kinds) + ("float",) * len(metric_columns) + ("str", "str", "float"))
-    digests = [_trajectory_digest(t) for _, t in trajectories]
+    digests = [_trajectory_digest(t) if not isinstance(t, MixtureInput) else
+               _mixture_digest(t) for _, t in trajectories]
     context = Context(base=base, lines=mech_lines, mech_file=mech_file, paths=paths,
                       trajectories=tuple(trajectories), metrics=tuple(names),
                       metric_columns=tuple(metric_columns), method=spec.method)
     info = {"sweep_file": file, "mechanism": mech_file, "variants": len(variants),
             "trajectories": [t for t, _ in trajectories],
-            "samples": sum(int(t.t.shape[0]) for _, t in trajectories),
+            "samples": sum(t.samples if isinstance(t, MixtureInput) else int(t.t.shape[0])
+                           for _, t in trajectories),
             "warnings": [w for _, t in trajectories for w in t.warnings]}
     return SweepPlan(spec=spec, file=file, mechanism=mech, context=context, variants=variants,
                      param_columns=tuple(param_columns), metric_columns=tuple(metric_columns),
@@ -189,4 +265,4 @@ def plan_sweep(path: str | Path, max_variants: int | None = None) -> SweepPlan:
                      info=info)
 
 
-__all__ = ["Context", "SweepPlan", "plan_sweep", "check_expression"]
+__all__ = ["Context", "MixtureInput", "SweepPlan", "motion_column", "plan_sweep", "check_expression"]

@@ -35,7 +35,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from ..errors import GrmError, SweepError
-from .plan import Context, SweepPlan
+from .plan import Context, MixtureInput, SweepPlan, motion_column
 from .table import SweepFolder
 from .variants import Variant, apply_values
 
@@ -73,6 +73,9 @@ def evaluate_variant(ctx: Context, variant: Variant) -> dict:
         mech = compile_mechanism(parse_spec(data, ctx.lines, ctx.mech_file), ctx.lines,
                                  ctx.mech_file)
         for _, traj in ctx.trajectories:
+            if isinstance(traj, MixtureInput):
+                _mixture_metrics(ctx, mech, traj, metrics, nullable)
+                continue
             res = analyze(mech, traj, method=ctx.method, engine=_variant_engine(ctx.engine))
             for metric in _metrics(ctx.metrics):
                 values = metric.compute(res)
@@ -96,6 +99,36 @@ def evaluate_variant(ctx: Context, variant: Variant) -> dict:
         row[c] = None if v is None or v != v else v       # NaN (not rated): an empty cell
     row.update(status=status, error=error, seconds=time.perf_counter() - tic)
     return row
+
+
+def _mixture_metrics(ctx: Context, mech, mix: MixtureInput, metrics: dict,
+                     nullable: set) -> None:
+    """A duty-cycle file's metrics: per motion (columns ``<column>.<motion>``) and over
+    the mixture (by each metric's ``mixture`` rule), folded into ``metrics``."""
+    from ..analysis import analyze
+    from ..mixture import mixture_results
+    from .metrics import accumulate, mixture_values
+    engine = _variant_engine(ctx.engine)
+    parts = {m.name: analyze(mech, t, method=ctx.method, engine=engine)
+             for m, t in zip(mix.motions, mix.trajectories)}
+    shares = [m.share for m in mix.motions]
+    joined = []
+
+    def equivalent_cycle():
+        if not joined:
+            joined.append(mixture_results(mech, list(mix.motions), lambda m: parts[m.name])[0])
+        return joined[0]
+    for metric in _metrics(ctx.metrics):
+        per = [metric.compute(parts[m.name]) for m in mix.motions]
+        values = mixture_values(metric, per, shares, equivalent_cycle)
+        for m, v in zip(mix.motions, per):
+            named = {motion_column(c, m.name): x for c, x in v.items()}
+            if metric.nullable:
+                nullable.update(named)
+            accumulate(metrics, metric, named)
+        if metric.nullable:
+            nullable.update(values)
+        accumulate(metrics, metric, values)
 
 
 def _located_in_base(exc: GrmError, ctx: Context) -> GrmError:
