@@ -145,7 +145,9 @@ GROUP_INTRO = {
     T.TRAJ: "The trajectory given to `grmtool analyze` (CSV, or Parquet by its `.parquet` "
             "/ `.pq` ending). A UTF-8 BOM, UTF-16 with a BOM, Windows (CRLF) or old Mac "
             "(CR) line endings and blank lines around the data are accepted, and give "
-            "exactly the results of the plain file.",
+            "exactly the results of the plain file. A `.yaml` trajectory is a duty-cycle "
+            "file (a mixture of motions), and the motion file of `grmtool trajectory "
+            "--motion` is checked the same way: the file and the key.",
     T.OUT: "The `--out` folder of `grmtool analyze`.",
     T.CMD: "Options and arguments. Usage errors (a wrong option value, a missing option or "
            "argument) are one line too, ending with the command whose `--help` to read.",

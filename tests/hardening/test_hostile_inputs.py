@@ -231,6 +231,27 @@ def _stale_trajectory(folder: Path, made: Path) -> list:
     return ["report", PAPER, "--results", ana, "--no-plots"]
 
 
+def _duty(text: str):
+    """A duty-cycle file ``duty.yaml`` (``{good}`` becomes the good trajectory's name)."""
+    def make(folder: Path) -> Path:
+        good = good_trajectory(folder)
+        path = folder / "duty.yaml"
+        path.write_text(text.replace("{good}", good.name), encoding="utf-8")
+        return path
+    return make
+
+
+def _motion_args(folder: Path, made: Path) -> list:
+    return ["trajectory", PAPER, "--motion", made, "--out", folder / "out.csv"]
+
+
+def _motion(text: str):
+    return _text("motion.yaml", text)
+
+
+MOVE = "segments:\n  - move: [30, 20, -10]\n"
+
+
 # ---------------------------------------------------------------- the table
 G45 = "  g45: {links: [m4, m5], teeth: [20, 40], carrier: base, contact: [-0.0666667, 0, -0.05]}"
 
@@ -828,6 +849,109 @@ CASES: list[Case] = [
          ("--threads takes a whole number >= 1, got 0",),
          "`grmtool analyze --threads` below 1.", "Give 1 or more (default: every core).",
          args=_cmd("analyze", PAPER, "{good}", "--out", "{out}", "--threads", "0")),
+    # ---------------------------------------------------------------- duty-cycle file
+    Case("duty-not-a-mixture", TRAJ, _duty("motions: []\n"), "mixture", None,
+         ("a duty-cycle file is a map with one key, 'mixture'",),
+         "A duty-cycle file (.yaml given as the trajectory) without its 'mixture' key.",
+         "Write `mixture:` with a list of motions (name, trajectory, share; docs/formats.md)."),
+    Case("duty-empty-mixture", TRAJ, _duty("mixture: []\n"), "mixture", None,
+         ("expected a list of motions (name, trajectory, share)",),
+         "An empty list of motions.", "List at least one motion."),
+    Case("duty-shares-not-one", TRAJ,
+         _duty("mixture:\n  - {name: pick, trajectory: {good}, share: 0.5}\n"), "mixture", None,
+         ("the shares add up to 0.5; they are fractions of the operating time and must add up"
+          " to 1",),
+         "Shares that do not add up to 1 (within 1e-6).",
+         "Give each motion its fraction of the operating time."),
+    Case("duty-bad-name", TRAJ,
+         _duty("mixture:\n  - {name: pick up, trajectory: {good}, share: 1}\n"),
+         "mixture[0].name", None, ("expected a folder name (letters, digits, - and _)",),
+         "A motion name that cannot be a folder name (a space here).",
+         "Use letters, digits, - and _."),
+    Case("duty-name-twice", TRAJ,
+         _duty("mixture:\n  - {name: a, trajectory: {good}, share: 0.5}\n"
+               "  - {name: a, trajectory: {good}, share: 0.5}\n"),
+         "mixture[1].name", None, ("'a' is listed twice",),
+         "Two motions of one name.", "Name each motion once."),
+    Case("duty-missing-trajectory", TRAJ,
+         _duty("mixture:\n  - {name: a, trajectory: nope.csv, share: 1}\n"),
+         "mixture[0].trajectory", None, ("no such trajectory file:",),
+         "A motion's trajectory file does not exist (paths are relative to the duty-cycle"
+         " file).", "Check the path."),
+    Case("duty-bad-share", TRAJ,
+         _duty("mixture:\n  - {name: a, trajectory: {good}, share: -1}\n"),
+         "mixture[0].share", None, ("expected a number > 0, got -1",),
+         "A share that is not a positive number.", "Give the fraction of the operating time."),
+    Case("duty-missing-share", TRAJ, _duty("mixture:\n  - {name: a, trajectory: {good}}\n"),
+         "mixture[0].share", None, ("missing; a motion has name, trajectory and share",),
+         "A motion without its share.", "Add `share:`."),
+    Case("duty-unknown-key", TRAJ,
+         _duty("mixture:\n  - {name: a, trajectory: {good}, share: 1, weight: 2}\n"),
+         "mixture[0].weight", None, ("unknown key; a motion has name, trajectory, share",),
+         "A misspelt or unknown key of a motion.", "Use name, trajectory, share, angle_unit, space."),
+    Case("duty-bad-angle-unit", TRAJ,
+         _duty("mixture:\n  - {name: a, trajectory: {good}, share: 1, angle_unit: grad}\n"),
+         "mixture[0].angle_unit", None, ("expected rad or deg, got 'grad'",),
+         "A motion's angle_unit other than rad or deg.", "Write rad or deg."),
+    Case("duty-not-yaml", TRAJ, _duty("mixture: [\n"), None, None,
+         ("not a valid YAML duty-cycle file",),
+         "A duty-cycle file that is not YAML.", "Fix the YAML (a missing bracket here)."),
+
+    # ---------------------------------------------------------------- motion file
+    Case("motion-unknown-key", TRAJ, _motion(MOVE + "speed: 3\n"), "speed", None,
+         ("unknown key 'speed'; valid keys:",),
+         "A key a motion file does not have (`grmtool trajectory --motion`).",
+         "Fix the spelling (docs/formats.md, motion files); limits go under `limits:`.",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-no-segments", TRAJ, _motion("angle_unit: deg\n"), "segments", None,
+         ("expected a list of moves ('move: [...]') and dwells ('dwell: SECONDS')",),
+         "A motion file without segments.", "List the moves and dwells under `segments:`.",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-not-a-map", TRAJ, _motion("- move: [1, 2, 3]\n"), "segments", None,
+         ("a motion file is a YAML map with a 'segments' list",),
+         "A motion file that is a list, not a map.", "Put the list under `segments:`.",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-wrong-angle-count", TRAJ, _motion("segments:\n  - move: [30, 20]\n"),
+         "segments[0].move", None, ("expected 3 values (for waist, shoulder, elbow), got 2",),
+         "A move with fewer (or more) angles than the primary joints.",
+         "Give one angle per primary joint, or a map joint: angle.",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-unknown-joint", TRAJ, _motion("segments:\n  - move: {wrist: 30}\n"),
+         "segments[0].move.wrist", None, ("unknown joint 'wrist'; the primary joints are",),
+         "A move naming a joint that is not a primary joint.", "Use the primary joints' names.",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-bad-duration", TRAJ,
+         _motion("segments:\n  - {move: [30, 20, -10], duration: 0}\n"),
+         "segments[0].duration", None, ("expected a finite number > 0, got 0",),
+         "A move's duration that is not a positive number.",
+         "Give seconds > 0, or leave it out (the shortest move within the limits).",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-dwell-with-extra", TRAJ,
+         _motion(MOVE + "  - {dwell: 0.5, move: [0, 0, 0]}\n"),
+         "segments[1]", None, ("a dwell has only 'dwell: SECONDS'",),
+         "A dwell and a move in one segment.", "Make them two segments.",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-bad-segment", TRAJ, _motion(MOVE + "  - wait: 1\n"),
+         "segments[1]", None, ("expected 'move: [...]' or 'dwell: SECONDS'",),
+         "A segment that is neither a move nor a dwell.", "Write `move:` or `dwell:`.",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-bad-profile", TRAJ, _motion(MOVE + "profile: cubic\n"), "profile", None,
+         ("expected quintic or trapezoid, got 'cubic'",),
+         "A profile other than quintic or trapezoid.", "Write quintic or trapezoid.",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-bad-repeat", TRAJ, _motion(MOVE + "repeat: 0\n"), "repeat", None,
+         ("expected a whole number >= 1, got 0",),
+         "repeat below 1 (or not whole).", "Give how many times the cycle runs, 1 or more.",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-bad-limits", TRAJ, _motion(MOVE + "limits: {jerk: 5}\n"), "limits", None,
+         ("expected a map with 'speed' and/or 'acceleration'",),
+         "limits with a key other than speed and acceleration.",
+         "Give `speed:` and/or `acceleration:` (per joint, or one number).",
+         args=_motion_args, commands=("trajectory",)),
+    Case("motion-not-yaml", TRAJ, _motion("segments: [\n"), None, 2,
+         ("not valid YAML",),
+         "A motion file that is not YAML.", "Fix the YAML (a missing bracket here).",
+         args=_motion_args, commands=("trajectory",)),
 ]
 
 
