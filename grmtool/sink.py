@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from .errors import OutputError
-from .output import (MARKER, actuator_columns, bearing_columns, check_columns, gear_columns,
-                     joint_columns, staged_folder)
+from .output import (BEARING_FIELDS, MARKER, actuator_columns, bearing_columns, check_columns,
+                     gear_columns, joint_columns, staged_folder)
 from .results import Results, concatenate
 
 TABLES = {
@@ -100,9 +100,44 @@ class _Peaks:
             self.sumsq[name] = self.sumsq.get(name, 0.0) + float(sumsq[c])
         self.count += len(t)
 
+    def add_specs(self, t: np.ndarray, names: list[str], specs: list,
+                  hypot_out: np.ndarray | None = None) -> dict:
+        """As :meth:`add` for :func:`grmtool.streamstats.peaks_of` specs (a column, or
+        the √(x² + y²) of two); returns the √ columns ({spec index: array})."""
+        if len(t) == 0:
+            return {}
+        from .streamstats import peaks_of
+        k, peaks, sumsq, made = peaks_of(specs, hypot_out=hypot_out)
+        for c, name in enumerate(names):
+            v = float(peaks[c])
+            if v > self.peak.get(name, -1.0):
+                self.peak[name], self.at[name] = v, float(t[k[c]])
+            self.sumsq[name] = self.sumsq.get(name, 0.0) + float(sumsq[c])
+        self.count += len(t)
+        return made
+
     def result(self) -> dict:
         return {n: {"peak": self.peak[n], "at": self.at[n],
                     "rms": float(np.sqrt(self.sumsq[n] / self.count))} for n in self.peak}
+
+
+def _peak_specs(table: str, r: Results) -> tuple[list[str], list]:
+    """The columns of a summary table as :func:`grmtool.streamstats.peaks_of` specs, in
+    the order of its table builder; a bearing's radial force and tilt are the hypot of
+    two columns (not built here), its axial force |fz| has the peak and Σ² of fz."""
+    if table != "bearings":
+        cols = TABLES[table](r)
+        return list(cols), [(y,) for y in cols.values()]
+    names, specs = [], []
+    f, mo = r.joint_force, r.joint_moment
+    for j, joint in enumerate(r.mechanism.joint_names):
+        fx, fy, fz, mx, my = f[:, j, 0], f[:, j, 1], f[:, j, 2], mo[:, j, 0], mo[:, j, 1]
+        per = {"fx": (fx,), "fy": (fy,), "fz": (fz,), "mx": (mx,), "my": (my,),
+               "radial": (fx, fy), "axial": (fz,), "tilt": (mx, my)}
+        for key in BEARING_FIELDS:
+            names.append(f"{joint}.{key}")
+            specs.append(per[key])
+    return names, specs
 
 
 class _Thinned:
@@ -178,6 +213,8 @@ class AnalysisSink:
         self.spectra = spectra          # a grmtool.spectra.SpectraCollector, or None
         self._spectra_pool = None
         self._spectra_jobs: list = []
+        self._hypot_ring: list[np.ndarray] = []
+        self._hypot_next = -1
 
     def __enter__(self):
         if self.stage:
@@ -196,6 +233,21 @@ class AnalysisSink:
             except Exception:       # closing on an error path: the folder is discarded
                 pass
         return self._stack.__exit__(*exc)
+
+    def _hypot_buffer(self, specs: list, N: int) -> np.ndarray | None:
+        """A (hypot specs, N) array for the √ columns of a chunk's peaks, from a ring of
+        SPECTRA_QUEUE + 2 (the spectra thread may hold the last ones): reused memory."""
+        n_h = sum(1 for s in specs if len(s) == 2)
+        if not n_h:
+            return None
+        ring = self._hypot_ring
+        if len(ring) < SPECTRA_QUEUE + 2:
+            ring.append(np.empty((n_h, N)))
+            return ring[-1]
+        k = self._hypot_next = (self._hypot_next + 1) % len(ring)
+        if ring[k].shape != (n_h, N):
+            ring[k] = np.empty((n_h, N))
+        return ring[k]
 
     # ---------------------------------------------------------------- tables
     def _write(self, name: str, t: np.ndarray, names: list[str], block: np.ndarray) -> None:
@@ -247,15 +299,22 @@ class AnalysisSink:
             write = name in self.tables.tables
             if not write and name not in self._peaks:
                 continue
+            if not write:               # peaks only: no column built that need not be
+                names, specs = _peak_specs(name, r)
+                made = self._peaks[name].add_specs(r.t, names, specs,
+                                                   self._hypot_buffer(specs, r.samples))
+                if name == "bearings":   # the spectra's bearing loads, as bearing_columns
+                    bearing_cols = {n: made[c] if c in made else
+                                    (np.abs(specs[c][0]) if n.endswith(".axial") else specs[c][0])
+                                    for c, n in enumerate(names)
+                                    if n.endswith((".radial", ".axial", ".tilt"))}
+                continue
             cols = builder(r)
             if name == "bearings":
                 bearing_cols = cols
             if not cols and name == "joints":
                 continue
             names = list(cols)
-            if not write:               # peaks only: from the columns, no block copied
-                self._peaks[name].add(r.t, names, list(cols.values()))
-                continue
             block = np.empty((len(names), r.samples))
             for c, y in enumerate(cols.values()):
                 block[c] = y

@@ -84,3 +84,216 @@ def deposit(flat, wt, wq, mag, spd, x1, x2, exps, out) -> None:
         out[row] += np.bincount(flat, w, minlength=size)
     for e, p in enumerate(exps):
         out[6 + e] += np.bincount(flat, wq * mag ** p, minlength=size)
+
+
+# ---------------------------------------------------------------- fused peaks over rows
+#: a chunk this long or longer takes the compiled pass of :func:`row_peaks`
+FUSED_MIN_SAMPLES = 50_000
+PLAIN, HYPOT = 0, 1
+
+
+def _fused_kernel():
+    """The compiled peaks-and-sums pass over rows of one (K, N) array (numba, nogil).
+
+    Task c is row ``a`` (kind PLAIN) or √(row a² + row b²) (kind HYPOT, by ``math.hypot``,
+    the C library's hypot that ``np.hypot`` calls too, written to row ``tasks[c, 3]`` of
+    ``H``). Per task: the first index of the
+    largest |value|, that |value|, and Σ value² summed in exactly the order of numpy's
+    pairwise sum (``np.add.reduce``: blocks of 128 in 8 partial sums, halves rounded to a
+    multiple of 8), so the sums are numpy's to the bit. ``bad[c]`` is set when a value is
+    NaN (the caller then takes the numpy path for that task)."""
+    fn = _COMPILED.get("fused")
+    if fn is None:
+        import math
+
+        from numba import njit
+
+        @njit(cache=True, nogil=True)
+        def _leaf(y, lo, n, buf):
+            # a block of numpy's pairwise sum (n <= 128); each square is stored before it
+            # is summed (never fused into a multiply-add)
+            for j in range(n):
+                buf[j] = y[lo + j] * y[lo + j]
+            if n < 8:
+                res = 0.0
+                for i in range(n):
+                    res += buf[i]
+                return res
+            r0, r1, r2, r3 = buf[0], buf[1], buf[2], buf[3]
+            r4, r5, r6, r7 = buf[4], buf[5], buf[6], buf[7]
+            i = 8
+            stop = n - (n % 8)
+            while i < stop:
+                r0 += buf[i]
+                r1 += buf[i + 1]
+                r2 += buf[i + 2]
+                r3 += buf[i + 3]
+                r4 += buf[i + 4]
+                r5 += buf[i + 5]
+                r6 += buf[i + 6]
+                r7 += buf[i + 7]
+                i += 8
+            res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+            while i < n:
+                res += buf[i]
+                i += 1
+            return res
+
+        @njit(cache=True, nogil=True)
+        def _pairwise(y, n, buf, st):
+            # numpy's pairwise_sum (loops_utils.h.src) of y²: halves rounded down to a
+            # multiple of 8 until a block of <= 128, without recursion (st: (3, 128) int64
+            # stack of lo, n, state; the partial sums go on ``vals``)
+            vals = np.empty(128)
+            sp = 0
+            vp = 0
+            st[0, 0], st[1, 0], st[2, 0] = 0, n, 0
+            while sp >= 0:
+                lo, m = st[0, sp], st[1, sp]
+                if m <= 128:
+                    vals[vp] = _leaf(y, lo, m, buf)
+                    vp += 1
+                    sp -= 1
+                    continue
+                n2 = m // 2
+                n2 -= n2 % 8
+                state = st[2, sp]
+                if state == 0:
+                    st[2, sp] = 1
+                    sp += 1
+                    st[0, sp], st[1, sp], st[2, sp] = lo, n2, 0
+                elif state == 1:
+                    st[2, sp] = 2
+                    sp += 1
+                    st[0, sp], st[1, sp], st[2, sp] = lo + n2, m - n2, 0
+                else:
+                    vals[vp - 2] = vals[vp - 2] + vals[vp - 1]
+                    vp -= 1
+                    sp -= 1
+            return vals[0]
+
+        @njit(cache=True, nogil=True)
+        def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H):
+            N = O.shape[1]
+            buf = np.empty(128)
+            st = np.empty((3, 128), np.int64)
+            for c in range(first, last):
+                kind, a, b = tasks[c, 0], tasks[c, 1], tasks[c, 2]
+                if kind == 1:
+                    x, z, h = O[a], O[b], H[tasks[c, 3]]
+                    for i in range(N):
+                        h[i] = math.hypot(x[i], z[i])
+                    y = h
+                else:
+                    y = O[a]
+                best = -1.0
+                k = 0
+                nan = False
+                for i in range(N):
+                    v = abs(y[i])
+                    if v > best:
+                        best = v
+                        k = i
+                    elif v != v:
+                        nan = True
+                k_out[c] = k
+                peak_out[c] = best
+                bad[c] = nan
+                sumsq_out[c] = _pairwise(y, N, buf, st)
+        fn = _COMPILED["fused"] = _fused
+    return fn
+
+
+def _row_of(a, base) -> int:
+    """The row of the C-contiguous (K, N) ``base`` that 1-D ``a`` is, else -1."""
+    if not (isinstance(a, np.ndarray) and a.ndim == 1 and a.dtype == np.float64
+            and a.shape[0] == base.shape[1] and a.strides == (8,) and a.base is base):
+        return -1
+    offset = a.__array_interface__["data"][0] - base.__array_interface__["data"][0]
+    row_bytes = base.shape[1] * 8
+    if offset < 0 or offset % row_bytes:
+        return -1
+    row = offset // row_bytes
+    return row if row < base.shape[0] else -1
+
+
+def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | None = None):
+    """(index of the first largest |value|, that |value|, Σ value², hypot columns) of each
+    spec: ``(y,)`` a column, ``(x, y)`` the column √(x² + y²). Columns that are rows of
+    one (K, N) array (the generated kernel's outputs) of a long chunk take one compiled
+    pass per thread (the specs split between the threads); the others numpy's. Both give
+    the same numbers to the bit (numpy's pairwise sum, the C library's hypot;
+    tests/unit/test_streamstats.py). The hypot columns are returned ({spec index: array};
+    in rows of ``hypot_out``, (number of hypot specs, N), when given and used)."""
+    C = len(specs)
+    k = np.zeros(C, np.int64)
+    peak = np.zeros(C)
+    sumsq = np.zeros(C)
+    made: dict[int, np.ndarray] = {}
+    base = None
+    if HAVE_NUMBA and C:
+        b = getattr(specs[0][0], "base", None)
+        if (isinstance(b, np.ndarray) and b.ndim == 2 and b.dtype == np.float64
+                and b.flags.c_contiguous and b.shape[1] >= FUSED_MIN_SAMPLES):
+            base = b
+    tasks, fused, rest = [], [], []
+    n_h = sum(1 for spec in specs if len(spec) == 2)
+    for c, spec in enumerate(specs):
+        rows = [_row_of(a, base) for a in spec] if base is not None else [-1]
+        if min(rows) >= 0:
+            tasks.append((PLAIN if len(spec) == 1 else HYPOT, rows[0], rows[-1], 0))
+            fused.append(c)
+        else:
+            rest.append(c)
+    if fused:
+        t = np.array(tasks, np.int64)
+        hyp = np.flatnonzero(t[:, 0] == HYPOT)
+        t[hyp, 3] = np.arange(hyp.size)
+        N = base.shape[1]
+        H = hypot_out if (hypot_out is not None and hypot_out.shape == (n_h, N)
+                          and n_h == hyp.size) else np.empty((max(hyp.size, 1), N))
+        kk = np.empty(len(t), np.int64)
+        pp = np.empty(len(t))
+        ss = np.empty(len(t))
+        bad = np.zeros(len(t), np.bool_)
+        kernel = _fused_kernel()
+        from .parallel import _pool, split, threads
+        n = max(1, min(n_threads or threads(), len(t)))
+        # the threads' shares balanced by cost (a hypot column ~ 4 plain ones)
+        cost = np.where(t[:, 0] == HYPOT, 4.0, 1.0)
+        order = np.argsort(-cost, kind="stable")
+        t, cost = t[order], cost[order]
+        fused = [fused[i] for i in order]
+        parts = _balanced(cost, n)
+        if len(parts) == 1:
+            kernel(base, t, 0, len(t), kk, pp, ss, bad, H)
+        else:
+            list(_pool(len(parts)).map(
+                lambda sl: kernel(base, t, sl.start, sl.stop, kk, pp, ss, bad, H), parts))
+        for j, c in enumerate(fused):
+            if t[j, 0] == HYPOT:
+                made[c] = H[t[j, 3]]
+            if bad[j]:
+                rest.append(c)             # a NaN: numpy's answer, whatever it is
+            else:
+                k[c], peak[c], sumsq[c] = kk[j], pp[j], ss[j]
+    for c in rest:
+        spec = specs[c]
+        if len(spec) == 1:
+            y = spec[0]
+        else:
+            y = made[c] if c in made else np.hypot(spec[0], spec[1])
+            made[c] = y
+        y = np.asarray(y, dtype=np.float64)
+        k[c], sumsq[c] = _peak_and_sumsq(y)
+        peak[c] = abs(float(y[k[c]]))
+    return k, peak, sumsq, made
+
+
+def _balanced(cost: np.ndarray, n: int) -> list[slice]:
+    """``n`` contiguous slices of ``cost`` (sorted, largest first) of about equal sums."""
+    if n <= 1 or len(cost) < 2:
+        return [slice(0, len(cost))]
+    edges = np.searchsorted(np.cumsum(cost), np.sum(cost) * np.arange(1, n) / n)
+    edges = [0] + sorted(set(int(e) + 1 for e in edges if 0 <= e < len(cost) - 1)) + [len(cost)]
+    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]

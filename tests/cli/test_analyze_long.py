@@ -91,3 +91,27 @@ def test_bad_long_run_options(tmp_path, cycle, args, key):
     line = error_line(run("analyze", PAPER, traj, "--out", tmp_path / "x", *args))
     assert key in line
     assert not (tmp_path / "x").exists()
+
+
+def test_summary_only_long_chunks_compiled_peaks(tmp_path, monkeypatch):
+    """Chunks long enough for the compiled peaks pass (rows of the generated kernel's
+    output, bearing magnitudes never built): the summary and spectra are those of the
+    full run's numpy peaks over the written tables, to the bit."""
+    from grmtool import streamstats
+    traj = tmp_path / "long.csv"
+    ok("trajectory", PAPER, "--out", traj, "--via", "60,20,-30", "--return",
+       "--duration", "0.3", "--rate", "1000", "--repeat", "100")
+    full, short = tmp_path / "full", tmp_path / "short"
+    ok("analyze", PAPER, traj, "--out", full, "--no-plots", "--tables", "actuators,gears,bearings",
+       "--engine", "generated")
+    calls = []
+    real = streamstats._fused_kernel
+    monkeypatch.setattr(streamstats, "_fused_kernel", lambda: calls.append(1) or real())
+    ok("analyze", PAPER, traj, "--out", short, "--no-plots", "--summary-only",
+       "--engine", "generated")
+    assert calls, "the compiled peaks pass was not taken"
+    a, b = _summary(short), _summary(full)
+    assert a["samples"] == b["samples"] > streamstats.FUSED_MIN_SAMPLES
+    _same_summary(a, b)
+    for name in SPECTRA:
+        assert (short / name).read_bytes() == (full / name).read_bytes()

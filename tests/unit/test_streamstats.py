@@ -1,0 +1,72 @@
+"""The compiled peaks pass of the streamed summary (grmtool.streamstats.peaks_of) gives
+numpy's numbers to the bit: the first index of the largest |value|, that |value|, Σ value²
+in numpy's pairwise order, and the C library's hypot for bearing magnitudes."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from grmtool import streamstats as ss
+
+pytest.importorskip("numba")
+
+
+def _numpy(specs):
+    cols = [s[0] if len(s) == 1 else np.hypot(s[0], s[1]) for s in specs]
+    k, sumsq = ss.column_peaks(cols)
+    return k, np.array([abs(float(y[i])) for y, i in zip(cols, k)]), sumsq, cols
+
+
+@pytest.mark.parametrize("N", [ss.FUSED_MIN_SAMPLES, 50_001, 65_536, 200_003])
+@pytest.mark.parametrize("threads", [1, 2])
+def test_fused_peaks_are_numpys_to_the_bit(N, threads):
+    rng = np.random.default_rng(N)
+    O = rng.normal(size=(12, N)) * rng.uniform(1e-3, 1e4, size=(12, 1))
+    O[3] = 0.0                                  # an all-zero column
+    O[4, 100] = O[4, 900] = -1e6                # a tie, negative: the first
+    specs = [(O[i],) for i in range(8)] + [(O[8], O[9]), (O[10], O[11]), (O[3], O[3])]
+    hyp = np.empty((3, N))
+    calls = []
+    real = ss._fused_kernel
+
+    def spy():
+        calls.append(1)
+        return real()
+    ss._fused_kernel, orig = spy, ss._fused_kernel
+    try:
+        k, peak, sumsq, made = ss.peaks_of(specs, n_threads=threads, hypot_out=hyp)
+    finally:
+        ss._fused_kernel = orig
+    assert calls, "the compiled pass was not taken"
+    kn, pn, sn, cols = _numpy(specs)
+    assert k.tolist() == kn.tolist() and k[4] == 100
+    assert np.array_equal(peak, pn) and np.array_equal(sumsq, sn)
+    assert sorted(made) == [8, 9, 10]
+    for c in made:
+        assert np.array_equal(made[c], cols[c])
+        assert np.shares_memory(made[c], hyp)   # written into the given buffer
+
+
+def test_nan_and_foreign_columns_take_numpy():
+    N = ss.FUSED_MIN_SAMPLES
+    rng = np.random.default_rng(3)
+    O = rng.normal(size=(4, N))
+    O[1, 7] = np.nan
+    other = rng.normal(size=N)                  # not a row of O
+    specs = [(O[0],), (O[1],), (other,), (O[2], O[3]), (other, O[0])]
+    k, peak, sumsq, made = ss.peaks_of(specs)
+    kn, pn, sn, cols = _numpy(specs)
+    assert k.tolist() == kn.tolist()
+    np.testing.assert_array_equal(peak, pn)     # NaN where numpy gives NaN
+    np.testing.assert_array_equal(sumsq, sn)
+    assert np.array_equal(made[3], cols[3]) and np.array_equal(made[4], cols[4])
+
+
+def test_short_or_loose_columns_take_numpy():
+    rng = np.random.default_rng(4)
+    O = rng.normal(size=(3, 1000))
+    specs = [(O[0],), (O[1], O[2])]
+    k, peak, sumsq, made = ss.peaks_of(specs)
+    kn, pn, sn, cols = _numpy(specs)
+    assert k.tolist() == kn.tolist()
+    assert np.array_equal(peak, pn) and np.array_equal(sumsq, sn)
