@@ -95,3 +95,25 @@ def test_sweep_names_a_bad_duty_cycle_file(duty, tmp_path):
     assert r.exit_code == 2
     line = error_line(r)
     assert "bad.yaml" in line and "mixture" in line and "add up to 1" in line
+
+
+def test_a_mixture_plan_goes_to_the_workers(duty):
+    """The plan's context (sent pickled to Dask workers) carries the motions; the
+    fingerprint changes with a share (so --resume refuses a changed duty cycle)."""
+    import pickle
+    from grmtool.sweep.plan import MixtureInput, plan_sweep
+    d = duty
+    own = d / "duty-own.yaml"
+    own.write_text((d / "duty.yaml").read_text())
+    f = d / "sweep-pickle.yaml"
+    f.write_text(SWEEP.format(mech=SIZED.as_posix(), traj="duty-own.yaml"))
+    plan = plan_sweep(f)
+    ctx = pickle.loads(pickle.dumps(plan.context))
+    mix = ctx.trajectories[0][1]
+    assert isinstance(mix, MixtureInput) and [m.name for m in mix.motions] == ["pick", "tool"]
+    assert [m.share for m in mix.motions] == [0.7, 0.3]
+    assert "peak_torque.M1.pick" in plan.metric_columns
+    assert plan.info["samples"] == mix.samples
+    # the same files, other shares: another fingerprint
+    own.write_text(own.read_text().replace("0.7", "0.6").replace("0.3", "0.4"))
+    assert plan_sweep(f).fingerprint != plan.fingerprint
