@@ -57,6 +57,12 @@ class MixtureInput:
     def warnings(self) -> tuple[str, ...]:
         return tuple(w for t in self.trajectories for w in t.warnings)
 
+    @property
+    def t(self) -> np.ndarray:
+        """The motions' sample times one after the other (each motion's own clock): its
+        length is the samples a variant runs, as a trajectory's ``t``."""
+        return np.concatenate([t.t for t in self.trajectories])
+
 
 def read_whole_trajectory(path, mech: Mechanism, angle_unit: str = "rad",
                           space: str = "joints") -> Trajectory:

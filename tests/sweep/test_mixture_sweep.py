@@ -114,6 +114,7 @@ def test_a_mixture_plan_goes_to_the_workers(duty):
     assert [m.share for m in mix.motions] == [0.7, 0.3]
     assert "peak_torque.M1.pick" in plan.metric_columns
     assert plan.info["samples"] == mix.samples
+    assert mix.t.shape[0] == mix.samples       # counted as a trajectory's samples
     # the same files, other shares: another fingerprint
     own.write_text(own.read_text().replace("0.7", "0.6").replace("0.3", "0.4"))
     assert plan_sweep(f).fingerprint != plan.fingerprint
