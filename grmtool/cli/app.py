@@ -6,6 +6,7 @@ Library errors (:class:`grmtool.errors.GrmError`) become one line on stderr and 
 from __future__ import annotations
 
 import json
+from contextlib import contextmanager
 import sys
 from enum import Enum
 from pathlib import Path
@@ -184,44 +185,44 @@ def analyze(
     tic = time.perf_counter()
     table_opts = TableOptions(tables.split(",") if tables is not None else None, every,
                               precision, summary_only)
-    _set_threads(threads)
-    check_target(out, force=force)       # refuse before a long run, not after it
-    mech = load_mechanism(mechanism)
-    from ..mixture import is_mixture_file
-    if is_mixture_file(trajectory):      # a duty-cycle file: several motions with shares
-        _analyze_mixture(mech, trajectory, out, force, not no_plots, format, method.value,
-                         table_opts, not no_spectra)
-        return
-    in_format = trajectory_format(trajectory)
-    out_format = (format.value if format is not None else in_format)
-    load_time = time.perf_counter() - tic
-    extra = {"inputs": {"mechanism": str(mechanism), "trajectory": str(trajectory),
-                        "space": space.value, "angle_unit": angle_unit.value}}
-    if method == MethodChoice.simultaneous and engine.value not in ("auto", "numpy"):
-        from ..errors import GrmError
-        raise GrmError(f"--engine {engine.value} runs only the two-step method; the simultaneous"
-                       " method runs on numpy (use --engine auto or numpy)", key="--engine")
-    rows = _estimate_rows(trajectory, in_format)
-    summary = _with_progress(
-        lambda cb: analyze_file(mech, trajectory, out, out_format=out_format,
-                                method=method.value, verify=verify, plots=not no_plots,
-                                force=force, angle_unit=angle_unit.value, space=space.value,
-                                progress=cb, profile=profile, extra_summary=extra,
-                                engine=engine.value, expected_samples=rows,
-                                tables=table_opts, spectra=not no_spectra),
-        rows, "analysing")
-    con = _console()
-    for w in mech.warnings:
-        con.print(f"warning: {w}", markup=False)
-    for w in summary.get("warnings", []):
-        if w not in mech.warnings:           # about the trajectory: on stderr
-            _console(stderr=True).print(f"warning: {w}", markup=False, soft_wrap=True)
-    analysis_summary(summary, con, summary.get("verify"))
-    if profile:
-        prof = dict(summary["profile"])
-        prof["load"] += load_time
-        profile_table(prof, summary["samples"], time.perf_counter() - tic, con)
-    con.print(f"results written to {out}/", markup=False)
+    with _threads(threads):              # --threads for this command only
+        check_target(out, force=force)       # refuse before a long run, not after it
+        mech = load_mechanism(mechanism)
+        from ..mixture import is_mixture_file
+        if is_mixture_file(trajectory):      # a duty-cycle file: several motions with shares
+            _analyze_mixture(mech, trajectory, out, force, not no_plots, format, method.value,
+                             table_opts, not no_spectra)
+            return
+        in_format = trajectory_format(trajectory)
+        out_format = (format.value if format is not None else in_format)
+        load_time = time.perf_counter() - tic
+        extra = {"inputs": {"mechanism": str(mechanism), "trajectory": str(trajectory),
+                            "space": space.value, "angle_unit": angle_unit.value}}
+        if method == MethodChoice.simultaneous and engine.value not in ("auto", "numpy"):
+            from ..errors import GrmError
+            raise GrmError(f"--engine {engine.value} runs only the two-step method; the simultaneous"
+                           " method runs on numpy (use --engine auto or numpy)", key="--engine")
+        rows = _estimate_rows(trajectory, in_format)
+        summary = _with_progress(
+            lambda cb: analyze_file(mech, trajectory, out, out_format=out_format,
+                                    method=method.value, verify=verify, plots=not no_plots,
+                                    force=force, angle_unit=angle_unit.value, space=space.value,
+                                    progress=cb, profile=profile, extra_summary=extra,
+                                    engine=engine.value, expected_samples=rows,
+                                    tables=table_opts, spectra=not no_spectra),
+            rows, "analysing")
+        con = _console()
+        for w in mech.warnings:
+            con.print(f"warning: {w}", markup=False)
+        for w in summary.get("warnings", []):
+            if w not in mech.warnings:           # about the trajectory: on stderr
+                _console(stderr=True).print(f"warning: {w}", markup=False, soft_wrap=True)
+        analysis_summary(summary, con, summary.get("verify"))
+        if profile:
+            prof = dict(summary["profile"])
+            prof["load"] += load_time
+            profile_table(prof, summary["samples"], time.perf_counter() - tic, con)
+        con.print(f"results written to {out}/", markup=False)
 
 
 def _analyze_mixture(mech, path, out, force, plots, fmt, method, table_opts, spectra) -> None:
@@ -243,15 +244,23 @@ def _analyze_mixture(mech, path, out, force, plots, fmt, method, table_opts, spe
               f" all motions)", markup=False)
 
 
-def _set_threads(threads: Optional[int]) -> None:
-    """--threads N for the kernels (grmtool.parallel); None keeps the default."""
+@contextmanager
+def _threads(threads: Optional[int]):
+    """--threads N for the kernels (grmtool.parallel) while the command runs, restored
+    after it (an in-process caller keeps its own setting); None keeps the default."""
     if threads is None:
+        yield
         return
     from ..errors import GrmError
     if threads < 1:
         raise GrmError(f"--threads takes a whole number >= 1, got {threads}", key="--threads")
-    from ..parallel import set_threads
-    set_threads(threads)
+    from .. import parallel
+    previous = parallel._state["threads"]
+    parallel.set_threads(threads)
+    try:
+        yield
+    finally:
+        parallel.set_threads(previous)
 
 
 def _estimate_rows(path: Path, fmt: str) -> int:

@@ -50,6 +50,7 @@ def no_leftovers(parent: Path, out: Path):
     assert not [p for p in parent.iterdir() if ".partial-" in p.name or ".old-" in p.name]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mech", MECHANISMS, ids=MECH_IDS)
 def test_analyze_every_mechanism(tmp_path, mech):
     traj = short_trajectory(mech, tmp_path)

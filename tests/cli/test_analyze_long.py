@@ -93,6 +93,7 @@ def test_bad_long_run_options(tmp_path, cycle, args, key):
     assert not (tmp_path / "x").exists()
 
 
+@pytest.mark.slow
 def test_summary_only_long_chunks_compiled_peaks(tmp_path, monkeypatch):
     """Chunks long enough for the compiled peaks pass (rows of the generated kernel's
     output, bearing magnitudes never built): the summary and spectra are those of the

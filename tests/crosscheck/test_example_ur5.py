@@ -9,6 +9,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow      # compiles the generic and generated kernels
+
 EXAMPLE = Path(__file__).resolve().parents[2] / "mechanisms" / "ur5-bevel-wrist.yaml"
 TRAJECTORY = EXAMPLE.with_name("ur5-bevel-wrist-move.csv")
 

@@ -36,7 +36,7 @@ def _group_error(a, b) -> dict[str, float]:
 
 
 @pytest.mark.parametrize("path", MECHS, ids=[p.stem for p in MECHS])
-@pytest.mark.parametrize("engine", ["numpy", "compiled"])
+@pytest.mark.parametrize("engine", ["numpy", pytest.param("compiled", marks=pytest.mark.slow)])
 def test_origin_axis_rewrite_gives_same_results(path, engine):
     raw = yaml.safe_load(path.read_text())
     new = dh_to_origin_axis(raw)

@@ -22,6 +22,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow      # runs every command of the tutorial, plots included
+
 ROOT = Path(__file__).resolve().parents[2]
 TUTORIAL = ROOT / "docs" / "tutorial.md"
 SHIPPED = {"wrist.yaml": ROOT / "mechanisms" / "tutorial-wrist.yaml",

@@ -26,6 +26,7 @@ def test_split_covers_the_range():
     assert max(p.stop - p.start for p in parts) - min(p.stop - p.start for p in parts) <= 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("loads", [False, True])
 def test_identical_for_any_thread_count(loads):
     mech = load_mechanism(MECH_DIR / "paper-3dof.yaml")
@@ -53,6 +54,7 @@ def test_identical_for_any_thread_count(loads):
     assert a.keys() == b.keys() and all(np.array_equal(a[k], b[k]) for k in a)
 
 
+@pytest.mark.slow
 def test_angles_beyond_the_trig_range_fall_back_alike():
     mech = load_mechanism(MECH_DIR / "paper-3dof.yaml")
     q, qd, qdd = _samples(mech.n_primary, 60_000, seed=1)
@@ -64,6 +66,7 @@ def test_angles_beyond_the_trig_range_fall_back_alike():
 
 
 def test_threads_setting(monkeypatch):
+    set_threads(None)
     monkeypatch.setenv("GRMTOOL_THREADS", "3")
     assert threads() == 3
     set_threads(1)
@@ -75,6 +78,7 @@ def test_threads_setting(monkeypatch):
         threads()
 
 
+@pytest.mark.slow
 def test_streamed_with_reused_buffers_equals_one_call(tmp_path):
     """analyze_file reuses its output buffers from chunk to chunk (grmtool.parallel
     .BufferRing) while the spectra thread still bins earlier chunks: the tables, summary
@@ -123,3 +127,17 @@ def test_streamed_with_reused_buffers_equals_one_call(tmp_path):
             assert (e1[pair][k] is None and e2[pair][k] is None) or \
                 e1[pair][k] == pytest.approx(e2[pair][k], rel=1e-12)
     assert s1["spectra"]["rainflow"] == s2["spectra"]["rainflow"]
+
+
+def test_cli_threads_last_only_for_the_command(tmp_path):
+    """`analyze --threads N` sets the kernels' threads for that command; an in-process
+    caller (a notebook, a test) keeps its own setting after it."""
+    from typer.testing import CliRunner
+    from grmtool.cli.app import app
+    from grmtool.parallel import _state
+    set_threads(None)
+    traj = MECH_DIR / "spur-1dof-swing.csv"
+    r = CliRunner().invoke(app, ["analyze", str(MECH_DIR / "spur-1dof.yaml"), str(traj),
+                                 "--out", str(tmp_path / "o"), "--no-plots", "--threads", "1"])
+    assert r.exit_code == 0, r.stdout
+    assert _state["threads"] is None

@@ -10,7 +10,7 @@ import grmtool
 from test_view_cli import PAPER, REACH, ROOT, SIZED, every_nth, ok, reported
 from view_browser import OpenPage, browser, foreign_requests, need_browser, non_background_share
 
-pytestmark = pytest.mark.browser
+pytestmark = [pytest.mark.browser, pytest.mark.slow]
 SPUR = ROOT / "mechanisms" / "spur-1dof.yaml"
 SPUR_TRAJ = ROOT / "mechanisms" / "spur-1dof-swing.csv"
 

@@ -142,6 +142,7 @@ def test_analyze_writes_analysis_html_and_no_plots_skips_it(tmp_path):
     assert not (tmp_path / "b" / "analysis.html").exists()
 
 
+@pytest.mark.slow
 def test_a_1e4_sample_analysis_page_stays_under_10_mb(tmp_path):
     traj = tmp_path / "long.csv"
     ok("trajectory", PAPER, "--out", traj, "--end", "40,30,-60", "--duration", "2",
@@ -160,6 +161,7 @@ def sized_report(tmp_path_factory) -> Path:
     return tmp / "r"
 
 
+@pytest.mark.slow
 def test_report_writes_report_html_with_status_and_reasons(sized_report, tmp_path):
     import shutil
     shutil.copytree(sized_report, tmp_path / "r")
@@ -177,6 +179,7 @@ def test_report_writes_report_html_with_status_and_reasons(sized_report, tmp_pat
     assert (tmp_path / "r" / "report.html").exists()
 
 
+@pytest.mark.slow
 def test_report_page_takes_a_top_level_status_and_incomplete_reasons(sized_report):
     """The page reads the status from the report's data dict: the current summary.status,
     or a top-level ``status`` (pass / fail / incomplete); a part's reasons of fail and
@@ -199,6 +202,7 @@ def test_report_page_takes_a_top_level_status_and_incomplete_reasons(sized_repor
     assert report_status(data) == "fail"
 
 
+@pytest.mark.slow
 def test_report_page_lists_failing_parts_first(tmp_path):
     traj = every_nth(REACH, tmp_path)
     weak = tmp_path / "weak.yaml"
