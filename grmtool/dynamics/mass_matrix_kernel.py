@@ -16,6 +16,23 @@ except ImportError:          # pragma: no cover - numba is a dependency; numpy r
 
 
 if HAVE_NUMBA:
+    @njit(cache=True, inline="always")
+    def _primary_rotation(rot, i, p, ang, rot_x_alpha, local):       # pragma: no cover
+        """rot[i] = rot[p] Rz(ang) Rx(alpha_i): a primary link's orientation in the world
+        (``local`` is scratch)."""
+        c = np.cos(ang)
+        sn = np.sin(ang)
+        for b in range(3):
+            local[0, b] = c * rot_x_alpha[i, 0, b] - sn * rot_x_alpha[i, 1, b]
+            local[1, b] = sn * rot_x_alpha[i, 0, b] + c * rot_x_alpha[i, 1, b]
+            local[2, b] = rot_x_alpha[i, 2, b]
+        for a in range(3):
+            for b in range(3):
+                t = 0.0
+                for k in range(3):
+                    t += rot[p, a, k] * local[k, b]
+                rot[i, a, b] = t
+
     @njit(cache=True, fastmath=False, boundscheck=False)
     def _mass_matrix_kernel(theta, n, parent, theta_offset, rot_x_alpha, p_in_child, fixed_rot,
                             fixed_origin, mass, com_in_link, inertia_in_link, axis_frame,
@@ -41,19 +58,8 @@ if HAVE_NUMBA:
             for i in range(1, L):
                 p = parent[i]
                 if i <= n:
-                    ang = theta_offset[i] + theta[s, i - 1]
-                    c = np.cos(ang)
-                    sn = np.sin(ang)
-                    for b in range(3):
-                        local[0, b] = c * rot_x_alpha[i, 0, b] - sn * rot_x_alpha[i, 1, b]
-                        local[1, b] = sn * rot_x_alpha[i, 0, b] + c * rot_x_alpha[i, 1, b]
-                        local[2, b] = rot_x_alpha[i, 2, b]
-                    for a in range(3):
-                        for b in range(3):
-                            acc = 0.0
-                            for k in range(3):
-                                acc += rot[p, a, k] * local[k, b]
-                            rot[i, a, b] = acc
+                    _primary_rotation(rot, i, p, theta_offset[i] + theta[s, i - 1],
+                                      rot_x_alpha, local)
                     for a in range(3):
                         acc = 0.0
                         for k in range(3):
@@ -203,19 +209,8 @@ if HAVE_NUMBA:
                 r = rate[s, i - 1]
                 q2 = acc_all[s, i - 1]
                 if i <= n:
-                    ang = theta_offset[i] + theta[s, i - 1]
-                    c = np.cos(ang)
-                    sn = np.sin(ang)
-                    for b in range(3):
-                        local[0, b] = c * rot_x_alpha[i, 0, b] - sn * rot_x_alpha[i, 1, b]
-                        local[1, b] = sn * rot_x_alpha[i, 0, b] + c * rot_x_alpha[i, 1, b]
-                        local[2, b] = rot_x_alpha[i, 2, b]
-                    for a in range(3):
-                        for b in range(3):
-                            t = 0.0
-                            for k in range(3):
-                                t += rot[p, a, k] * local[k, b]
-                            rot[i, a, b] = t
+                    _primary_rotation(rot, i, p, theta_offset[i] + theta[s, i - 1],
+                                      rot_x_alpha, local)
                     z0, z1, z2 = rot[p, 0, 2], rot[p, 1, 2], rot[p, 2, 2]
                     x0, x1, x2 = _cross3(w[p, 0], w[p, 1], w[p, 2], r * z0, r * z1, r * z2)
                     w[i, 0] = w[p, 0] + r * z0
