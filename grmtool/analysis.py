@@ -361,9 +361,9 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
                 progress(done)
         extra = dict(extra_summary or {})
         extra["warnings"] = list(mech.warnings) + list(traj_warnings)
-        if mech.spec is not None and "fingerprint" not in extra:   # report --results checks it
+        if mech.fingerprint is not None and "fingerprint" not in extra:  # report --results checks it
             from .fingerprint import analysis_fingerprint
-            extra["fingerprint"] = analysis_fingerprint(mech.spec, trajectory_path)
+            extra["fingerprint"] = analysis_fingerprint(mech.fingerprint, trajectory_path)
         if verify:
             extra["verify"] = {"other_method": other, "disagreement": worst}
         tic = time.perf_counter()

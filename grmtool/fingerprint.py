@@ -51,21 +51,23 @@ def file_fingerprint(path: Path) -> str:
     return "sha256:" + h.hexdigest()
 
 
-def analysis_fingerprint(spec, trajectory: Path) -> dict:
-    """The ``fingerprint`` entry of summary.json for an analysis of ``trajectory``."""
+def analysis_fingerprint(mechanism: str, trajectory: Path) -> dict:
+    """The ``fingerprint`` entry of summary.json for an analysis of ``trajectory`` with the
+    mechanism whose :func:`mechanism_fingerprint` is ``mechanism`` (``Mechanism.fingerprint``)."""
     from . import __version__
     try:
         content = file_fingerprint(trajectory)
     except OSError:                 # the trajectory reader says what is wrong, next
         content = None
-    return {"mechanism": mechanism_fingerprint(spec),
+    return {"mechanism": mechanism,
             "trajectory": content,
             "trajectory_file": str(Path(trajectory).resolve()),
             "grmtool": __version__}
 
 
-def check_fresh(folder: Path, summary: dict, spec, mechanism_file: str) -> list[str]:
-    """Refuse (:class:`OutputError`, exit 2) an analysis folder whose recorded mechanism,
+def check_fresh(folder: Path, summary: dict, mechanism: str, mechanism_file: str) -> list[str]:
+    """Refuse (:class:`OutputError`, exit 2) an analysis folder whose recorded mechanism
+    (``mechanism``: the current one's fingerprint, ``Mechanism.fingerprint``),
     or whose trajectory file, differs from the current ones; return the warnings of what
     cannot be checked (a folder without fingerprint, a trajectory file that is gone, an
     other grmtool version)."""
@@ -75,7 +77,7 @@ def check_fresh(folder: Path, summary: dict, spec, mechanism_file: str) -> list[
     if not isinstance(fp, dict):
         return [f"{summary_file} records no fingerprint of its inputs (written by an older"
                 " grmtool): whether it was computed from this mechanism is not checked"]
-    if fp.get("mechanism") != mechanism_fingerprint(spec):
+    if fp.get("mechanism") != mechanism:
         raise OutputError(f"differs from the mechanism the analysis in {folder} was computed"
                           f" from (a number or name is not what {summary_file} records): re-run"
                           " grmtool analyze, or give the trajectory instead of --results",

@@ -189,7 +189,7 @@ def _header(col: str, plan) -> str:
             keys = [k for k in re.split(r"[.\[\]]", p.path) if k and not k.isdigit()]
             last = keys[-1] if keys else ""
             if last in ("theta", "alpha", "pressure_angle", "angle"):
-                return f"{col} [{plan.mechanism.spec.angle_unit if plan.mechanism.spec else 'rad'}]"
+                return f"{col} [{plan.mechanism.angle_unit}]"
             unit = PARAM_UNITS.get(last)
             return f"{col} [{unit}]" if unit else col
     return col

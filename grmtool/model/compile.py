@@ -15,6 +15,7 @@ from .frames import (axis_frame, dh_origin_in_child, dh_rotation, dh_transform,
                      homogeneous, inverse_transform, rot_x, rot_z, rpy_matrix)
 from .gearing import GeometryError, mesh_geometry
 from .mechanism import GearSet, Mechanism, Topology
+from .sizing_part import compiled_parts
 from .symbolic import evaluate, render, symbolic_structure
 from .topology import (Line3, axis_labels, canonical_parents, label_name,
                        tree_path)
@@ -741,7 +742,8 @@ def _compile(spec: MechanismSpec, lines: LineMap | None, file: str | None) -> Me
         load_force=np.array(load.force if load else [0.0] * 3, dtype=float),
         load_moment=np.array(load.moment if load else [0.0] * 3, dtype=float),
         load_point=np.array(load.point if load else [0.0] * 3, dtype=float),
-        topology=topo, warnings=tuple(warnings), spec=spec, frame_in_file=to_internal)
+        topology=topo, warnings=tuple(warnings), frame_in_file=to_internal,
+        **compiled_parts(spec, lines, file))
     _freeze(mech)
     return mech
 

@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .sizing_part import SizingPart
+
 
 @dataclass(frozen=True)
 class GearSet:
@@ -137,9 +139,13 @@ class Mechanism:
     load_point: np.ndarray        # (3,) m
     topology: Topology
     warnings: tuple[str, ...] = field(default=())
-    spec: object | None = field(default=None, repr=False, compare=False)
-    # ^ the validated MechanismSpec this was compiled from (frozen; its sizing keys feed
-    #   the report and the sweep's "sizing" metric)
+    angle_unit: str = "rad"       # the file's angle_unit ("deg" | "rad"): for display only
+    sizing: SizingPart | None = field(default=None, repr=False, compare=False)
+    # ^ the file's sizing keys, compiled (grmtool.model.sizing_part): they feed the report
+    #   and the sweep's "sizing" metric
+    fingerprint: str | None = field(default=None, repr=False, compare=False)
+    # ^ "sha256:<hex>" of the validated file (grmtool.fingerprint.mechanism_fingerprint):
+    #   summary.json records it, `report --results` checks it
     frame_in_file: np.ndarray | None = field(default=None, repr=False, compare=False)
     # ^ (L, 4, 4) each link's internal frame in the frame its file gives (E_i, N_i = U_i E_i;
     #   docs/formats.md "Joint frames"), None when they are the same (a D-H file)

@@ -219,8 +219,9 @@ def _one(kind: str, c: float, c0: float, fr: np.ndarray, fa: np.ndarray, t: np.n
 
 def size_joint(arrangement, t: np.ndarray, force: np.ndarray, moment: np.ndarray,
                angle: np.ndarray, st: BearingSettings, angle_to_rad: float = 1.0) -> dict:
-    """Rate a joint's bearing arrangement (a :class:`~grmtool.schema.mechanism.BearingSpec`
-    with ``moment`` or ``pair``) over the duty cycle.
+    """Rate a joint's bearing arrangement (a :class:`~grmtool.model.sizing_part.BearingPart`
+    with ``moment``, ``pair`` or ``single``; contact angles times ``angle_to_rad`` are rad)
+    over the duty cycle.
 
     force (N, 3) N, moment (N, 2) N m: the joint reaction in the joint frame about the
     bearing centre; angle (N,) rad: the joint angle. Returns a JSON-ready dict

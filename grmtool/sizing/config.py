@@ -1,36 +1,33 @@
-"""Resolve the sizing keys of a mechanism file into per-part settings, each value with
-where it came from (the file, or a default), and check what the schema cannot (angles
-in the file's unit). Errors name the file, key and line like the loader's."""
+"""Resolve the compiled sizing part of a mechanism (``Mechanism.sizing``,
+:mod:`grmtool.model.sizing_part`) into per-part settings, each value with where it came
+from (the file, or a default), and check what the schema cannot (angles in the file's
+unit). Errors name the file, key and line like the loader's."""
 from __future__ import annotations
 
 import math
 
 from ..errors import MechanismError
-from ..schema import LineMap, key_path
-from ..schema.mechanism import MechanismSpec
-from ..schema.sizing import SizingSpec
+from ..model.sizing_part import KeyRef, SizingDefaults, SizingPart
 from .bearings import AC_ANGLE, BearingSettings
 from .gears import GearSettings
 from .materials import resolve
 
 
-def _fail(lines: LineMap | None, file: str | None, path: tuple, message: str) -> MechanismError:
-    lines = lines or LineMap()
-    return MechanismError(message, file=file, key=key_path(path) or None, line=lines.line_of(path))
+def _fail(part: SizingPart, where: KeyRef, message: str) -> MechanismError:
+    return MechanismError(message, file=part.file, key=where.key or None, line=where.line)
 
 
-def defaults(spec: MechanismSpec) -> tuple[SizingSpec, dict[str, str]]:
+def defaults(part: SizingPart) -> tuple[SizingDefaults, dict[str, str]]:
     """The ``sizing`` defaults and, per key, "file" or "default"."""
-    s = spec.sizing or SizingSpec()
-    given = s.model_fields_set if spec.sizing is not None else set()
-    return s, {k: ("file: sizing" if k in given else "default") for k in SizingSpec.model_fields}
+    s = part.defaults
+    return s, {k: ("file: sizing" if k in s.given else "default") for k in SizingDefaults.keys()}
 
 
-def gear_settings(spec: MechanismSpec, name: str, idler: tuple[bool, bool]) -> GearSettings:
-    s, src = defaults(spec)
-    g = spec.gears[name]
+def gear_settings(part: SizingPart, name: str, idler: tuple[bool, bool]) -> GearSettings:
+    s, src = defaults(part)
+    g = part.gear(name)
     f = g.factors
-    fset = f.model_fields_set if f is not None else set()
+    fset = f.given if f is not None else frozenset()
     sources = {k: src[k] for k in ("bending_safety", "contact_safety", "bending_exponent",
                                    "contact_exponent", "life_hours", "reversal_threshold",
                                    "reliability", "quality", "finish", "mounting")}
@@ -51,8 +48,7 @@ def gear_settings(spec: MechanismSpec, name: str, idler: tuple[bool, bool]) -> G
                 "geometry", "temperature", "surface"):
         if f is not None and key in fset:
             sources[key] = here + ".factors"
-            v = getattr(f, key)
-            kw[key] = tuple(v) if isinstance(v, list) else v
+            kw[key] = getattr(f, key)
     return GearSettings(quality=quality, finish=finish, mounting=mounting,
                         reliability=reliability, bending_safety=s.bending_safety,
                         contact_safety=s.contact_safety, bending_exponent=s.bending_exponent,
@@ -61,16 +57,16 @@ def gear_settings(spec: MechanismSpec, name: str, idler: tuple[bool, bool]) -> G
                         **kw)
 
 
-def gear_materials(spec: MechanismSpec, name: str):
-    g = spec.gears[name]
+def gear_materials(part: SizingPart, name: str):
+    g = part.gear(name)
     mj = resolve(g.material) if g.material is not None else None
     mk = resolve(g.material_k) if g.material_k is not None else mj
     return mj, mk
 
 
-def bearing_settings(spec: MechanismSpec, joint: str) -> BearingSettings:
-    s, src = defaults(spec)
-    b = spec.joints[joint].bearing
+def bearing_settings(part: SizingPart, joint: str) -> BearingSettings:
+    s, src = defaults(part)
+    b = part.bearing(joint)
     sources = {"life_hours": src["life_hours"], "static_safety": src["static_safety"]}
     life = s.life_hours
     s0 = s.static_safety
@@ -81,29 +77,24 @@ def bearing_settings(spec: MechanismSpec, joint: str) -> BearingSettings:
     return BearingSettings(life_hours=life, static_safety=s0, sources=sources)
 
 
-def check(spec: MechanismSpec, lines: LineMap | None = None, file: str | None = None) -> None:
-    """Rules of the sizing keys that need the file's angle unit."""
-    to_deg = 1.0 if spec.angle_unit == "deg" else 180.0 / math.pi
-    for jname, joint in spec.joints.items():
-        b = joint.bearing
-        if b is None:
-            continue
-        placed = [(("pair", i), rb) for i, rb in enumerate(b.pair or [])]
-        if getattr(b, "single", None) is not None:
-            placed.append((("single",), b.single))
-        for where, rb in placed:
-            path = ("joints", jname, "bearing", *where, "angle")
+def check(part: SizingPart) -> None:
+    """Rules of the sizing keys that need the file's angle unit (the contact angles,
+    held in rad, are checked in degrees)."""
+    for b in part.bearings:
+        placed = list(b.pair or []) + ([b.single] if b.single is not None else [])
+        for rb in placed:
             if rb.type == "angular-contact":
-                deg = rb.angle * to_deg
+                deg = math.degrees(rb.angle)
                 if not AC_ANGLE[0] - 1e-9 <= deg <= AC_ANGLE[-1] + 1e-9:
-                    raise _fail(lines, file, path, f"the contact angle of an angular contact"
+                    raise _fail(part, rb.angle_at, f"the contact angle of an angular contact"
                                 f" bearing must be 20-45 degrees (ISO 281 Table 3), got"
                                 f" {deg:.4g} degrees")
             if rb.type == "tapered-roller":
-                deg = rb.angle * to_deg
+                deg = math.degrees(rb.angle)
                 if not 0.0 < deg < 45.0:
-                    raise _fail(lines, file, path, "the contact angle of a tapered roller bearing"
-                                f" must be between 0 and 45 degrees, got {deg:.4g} degrees")
+                    raise _fail(part, rb.angle_at, "the contact angle of a tapered roller"
+                                f" bearing must be between 0 and 45 degrees, got {deg:.4g}"
+                                " degrees")
 
 
 #: A motor ``max_speed`` above this (rad/s, about 19 100 rpm) is doubted out loud: it is
@@ -119,10 +110,6 @@ def speed_doubt(max_speed: float | None) -> str | None:
             f" motor turns (above {MAX_PLAUSIBLE_MOTOR_SPEED:g} rad/s ="
             f" {MAX_PLAUSIBLE_MOTOR_SPEED * 30.0 / math.pi:.0f} rpm): was it given in rpm?"
             f" max_speed is in rad/s ({max_speed:g} rpm = {max_speed * math.pi / 30.0:.4g} rad/s)")
-
-
-def angle_to_rad(spec: MechanismSpec) -> float:
-    return math.pi / 180.0 if spec.angle_unit == "deg" else 1.0
 
 
 #: A given module may differ from the one the geometry implies by this much (relative)
@@ -150,8 +137,7 @@ def _factor_hint(factor: float, what: str, value: float) -> str:
     return ""
 
 
-def check_gears(spec: MechanismSpec, mech, lines: LineMap | None = None,
-                file: str | None = None) -> None:
+def check_gears(mech) -> None:
     """A given ``module`` that disagrees with the pitch radius and teeth by more than
     :data:`MODULE_TOLERANCE`, or a ``face_width`` above :data:`MAX_FACE_WIDTH_MODULES`
     modules, is an error naming the key (and mm or degrees when the factor says so).
@@ -159,8 +145,9 @@ def check_gears(spec: MechanismSpec, mech, lines: LineMap | None = None,
     A bevel pair's module is its outer module: the mean module the model gives times
     (R_m + b/2)/R_m, or without a face width anything from 1 to 1.2 times the mean."""
     gs = mech.gears
+    part = mech.sizing
     for u, name in enumerate(gs.names):
-        g = spec.gears[name]
+        g = part.gear(name)
         if g.module is None and g.face_width is None:
             continue
         z = int(gs.teeth[u, 0])
@@ -178,7 +165,7 @@ def check_gears(spec: MechanismSpec, mech, lines: LineMap | None = None,
             factor = g.module / (lo if g.module < lo else hi)
             if abs(factor - 1.0) > MODULE_TOLERANCE:
                 implied = (f"{lo:.4g} m" if lo == hi else f"{lo:.4g}-{hi:.4g} m")
-                raise _fail(lines, file, ("gears", name, "module"),
+                raise _fail(part, g.module_at,
                             f"{g.module:g} m differs from the {'outer module ' if bevel else ''}"
                             f"{implied} that the pitch radius {r:.4g} m and {z} teeth give"
                             f" (factor {factor:.4g}){_factor_hint(factor, 'module', g.module)}")
@@ -189,7 +176,7 @@ def check_gears(spec: MechanismSpec, mech, lines: LineMap | None = None,
                 hint = (f"; the face width looks like it is in mm: lengths in this file are in"
                         f" m ({g.face_width:g} mm is {g.face_width / 1000.0:g} m)"
                         if ratio > 1000.0 else "")
-                raise _fail(lines, file, ("gears", name, "face_width"),
+                raise _fail(part, g.face_width_at,
                             f"{g.face_width:g} m is {ratio:.4g} modules ({m:.4g} m); a face"
                             f" width is at most {MAX_FACE_WIDTH_MODULES:g} modules (3-5"
                             f" circular pitches, 9-16 modules, is usual){hint}")

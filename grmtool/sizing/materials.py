@@ -92,7 +92,8 @@ PRESET_NOTES = {
 
 
 def resolve(spec) -> Material:
-    """A :class:`~grmtool.schema.sizing.MaterialSpec` -> :class:`Material`; explicit
+    """A :class:`~grmtool.model.sizing_part.MaterialPart` (or anything with its fields)
+    -> :class:`Material`; explicit
     values override the preset's."""
     preset = spec.preset
     hb = spec.hardness
@@ -117,7 +118,7 @@ def resolve(spec) -> Material:
     elif preset == "nylon":
         base = Material(preset, "none", 41.4 * MPA, None, 2.8 * GPA, 0.39, hb,
                         *PRESET_NOTES[preset])
-    else:                                   # the schema admits no other name
+    else:                                   # the file admits no other name
         raise ValueError(f"unknown material preset {preset!r}")
     overrides = {k: getattr(spec, k) for k in ("bending_allowable", "contact_allowable",
                                                "elastic_modulus", "poisson")

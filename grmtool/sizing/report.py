@@ -1,4 +1,4 @@
-"""The sizing report: Results + the mechanism file's sizing keys -> one JSON-ready dict
+"""The sizing report: Results + the mechanism's compiled sizing keys -> one JSON-ready dict
 (gears, bearings, motors, each with pass/fail and the size that would pass), plus the
 tables as data (title, columns, rows of text) that the terminal and report.md render.
 
@@ -12,8 +12,6 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..results import Results
-from ..schema import LineMap
-from ..schema.mechanism import MechanismSpec
 from . import config, loads as ld
 from .bearings import size_joint
 from .gears import PairGeometry, size_pair
@@ -72,20 +70,21 @@ def rotor_inertia(mech, a: int, aspec) -> tuple[float | None, str]:
     return None, "none: give rotor_inertia (the motor drives a primary link directly)"
 
 
-def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None = None,
-                 file: str | None = None, inputs: dict | None = None) -> Report:
-    """Size every part of the mechanism over the duty cycle of ``results``.
-
-    ``spec`` is the validated mechanism file ``results.mechanism`` was compiled from (its
-    sizing keys); ``lines``/``file`` locate errors; ``inputs`` is echoed into the report."""
-    config.check(spec, lines, file)
+def build_report(results: Results, *, inputs: dict | None = None) -> Report:
+    """Size every part of ``results.mechanism`` (its compiled sizing keys,
+    ``Mechanism.sizing``) over the duty cycle of ``results``; errors name the mechanism
+    file's key and line; ``inputs`` is echoed into the report."""
     mech = results.mechanism
-    config.check_gears(spec, mech, lines, file)
+    part = mech.sizing
+    if part is None:
+        raise ValueError("the mechanism carries no sizing part (build it with compile_mechanism)")
+    config.check(part)
+    config.check_gears(mech)
     if results.joint_angle is None:
         raise ValueError("the Results carry no joint angles (needed to count load cycles)")
     t = results.t
     q, qd = results.joint_angle, results.joint_rate
-    sizing, src = config.defaults(spec)
+    sizing, src = config.defaults(part)
     histories: dict = {"t": t, "gears": {}, "bearings": {}, "motors": {}}
     warnings: list[str] = []
     duration = float(t[-1] - t[0]) if t.shape[0] > 1 else 0.0
@@ -103,15 +102,15 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
     idlers = _idlers(mech)
     gears = {}
     for u, name in enumerate(gs.names):
-        g = spec.gears[name]
+        g = part.gear(name)
         geo = PairGeometry(kind=gs.kind[u], teeth=(int(gs.teeth[u, 0]), int(gs.teeth[u, 1])),
                            radius=(float(gs.radius_j[u]), float(gs.radius_k[u])),
                            cone=(float(gs.cone_j[u]), float(gs.cone_k[u])),
                            pressure_angle=float(np.arctan(gs.tan_pressure[u])),
                            module=g.module, face_width=g.face_width)
         idl = idlers.get(u, set())
-        st = config.gear_settings(spec, name, (0 in idl, 1 in idl))
-        mats = config.gear_materials(spec, name)
+        st = config.gear_settings(part, name, (0 in idl, 1 in idl))
+        mats = config.gear_materials(part, name)
         rot_j, rot_k = q @ gs.rotation_j[u], q @ gs.rotation_k[u]
         rate_j = qd @ gs.rotation_j[u] if qd is not None else np.gradient(rot_j, t)
         tang = results.tangential[name]
@@ -123,16 +122,15 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
 
     # ---- bearings
     bearings, unsized = {}, []
-    to_rad = config.angle_to_rad(spec)
     for j, jname in enumerate(mech.joint_names):
-        bspec = spec.joints[jname].bearing
+        bspec = part.bearing(jname)
         if bspec is None or (bspec.moment is None and bspec.pair is None
-                             and getattr(bspec, "single", None) is None):
+                             and bspec.single is None):
             unsized.append(jname)
             continue
-        st = config.bearing_settings(spec, jname)
+        st = config.bearing_settings(part, jname)
         r = size_joint(bspec, t, results.joint_force[:, j], results.joint_moment[:, j],
-                       q[:, j], st, to_rad)
+                       q[:, j], st)
         histories["bearings"][jname] = {k: b.pop("_P") for k, b in r["bearings"].items()}
         bearings[jname] = r
 
@@ -140,7 +138,7 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
     motors = {}
     reflected = motor_inertia(mech, q)
     for a, aname in enumerate(mech.actuator_names):
-        aspec = spec.actuators[aname]
+        aspec = part.actuator(aname)
         limits = {k: getattr(aspec, k) for k in ("peak_torque", "continuous_torque",
                                                  "max_speed", "max_power")}
         rotor, rotor_src = rotor_inertia(mech, a, aspec)
@@ -169,7 +167,7 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
                        "repeats_over_life": (sizing.life_hours * 3600.0 / duration
                                              if duration > 0 else None)},
         "settings": {k: {"value": getattr(sizing, k), "source": src[k]}
-                     for k in type(sizing).model_fields},
+                     for k in type(sizing).keys()},
         "status": status,
         "parts": parts,
         "incomplete": incomplete,

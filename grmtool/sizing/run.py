@@ -31,9 +31,8 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     report into ``out``) or over an analysis folder ``results`` (the report goes into
     ``out``, or into the analysis folder itself). ``runner(fn, total, label)`` runs the
     analysis (a progress bar in the CLI); ``engine``: see :func:`grmtool.inverse_dynamics`."""
-    from ..model.compile import compile_mechanism
+    from .. import load_mechanism
     from ..output import check_target, read_analysis
-    from ..schema import load_spec
     if (trajectory is None) == (results is None):
         raise GrmError("give either a trajectory file (TRAJ.csv, analysed now) or --results DIR"
                        " (an analysis folder), not both" if trajectory is not None else
@@ -45,34 +44,32 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     in_place = results is not None and (out is None or Path(out).resolve() == Path(results).resolve())
     if not in_place:
         check_target(target, force=force)       # before a long run, not after it
-    spec, lines = load_spec(mechanism)
-    mech = compile_mechanism(spec, lines, str(mechanism))
+    mech = load_mechanism(mechanism)
     inputs = {"mechanism": str(mechanism)}
-    config.check(spec, lines, str(mechanism))     # before a long run, not after it
-    config.check_gears(spec, mech, lines, str(mechanism))
+    config.check(mech.sizing)                     # before a long run, not after it
+    config.check_gears(mech)
     from ..mixture import is_mixture_file
     if trajectory is not None and is_mixture_file(trajectory):
-        rep = _mixture_report(mech, spec, lines, mechanism, trajectory, target, inputs, plots,
-                              force, runner)
+        rep = _mixture_report(mech, trajectory, target, inputs, plots, force, runner)
         return ReportRun(rep, target)
     if trajectory is not None:
         notes: list[str] = []
         res = runner(lambda cb: _analyze(mech, trajectory, angle_unit, space, cb, notes, engine), 0,
                      "analysing")
         inputs.update({"trajectory": str(trajectory), "space": space, "angle_unit": angle_unit})
-        rep = build_report(spec, res, lines=lines, file=str(mechanism), inputs=inputs)
+        rep = build_report(res, inputs=inputs)
         write_report(rep, target, plots=plots, force=force, analysis=res,
                      analysis_extra={"inputs": dict(inputs),
-                                     "fingerprint": analysis_fingerprint(spec, trajectory),
+                                     "fingerprint": analysis_fingerprint(mech.fingerprint, trajectory),
                                      "warnings": list(mech.warnings) + notes})
         return ReportRun(rep, target, tuple(notes))
     else:
         summary = _summary(Path(results))
-        stale = (check_fresh(Path(results), summary, spec, str(mechanism))
+        stale = (check_fresh(Path(results), summary, mech.fingerprint, str(mechanism))
                  if "grmtool" in summary else [])           # else read_analysis says why
         res = read_analysis(Path(results), mech)
         inputs["results"] = str(results)
-        rep = build_report(spec, res, lines=lines, file=str(mechanism), inputs=inputs)
+        rep = build_report(res, inputs=inputs)
         rep.data["warnings"].extend(stale)
         if in_place:
             write_report(rep, target, plots=plots, force=True, keep_from=Path(results),
@@ -92,7 +89,7 @@ def _summary(folder: Path) -> dict:
     return data if isinstance(data, dict) else {}
 
 
-def _mixture_report(mech, spec, lines, mechanism, path, target, inputs, plots, force, runner):
+def _mixture_report(mech, path, target, inputs, plots, force, runner):
     """Size over a duty-cycle file's mixture of motions by Miner's rule
     (:func:`grmtool.mixture.mixture_results`); the report folder holds the report only
     (each motion's analysis: ``grmtool analyze`` with the duty-cycle file)."""
@@ -102,7 +99,7 @@ def _mixture_report(mech, spec, lines, mechanism, path, target, inputs, plots, f
         mech, motions, lambda m: _analyze(mech, m.trajectory, m.angle_unit, m.space)), 0,
         "analysing")
     inputs.update({"duty_cycle_file": str(path), "mixture": info})
-    rep = build_report(spec, res, lines=lines, file=str(mechanism), inputs=inputs)
+    rep = build_report(res, inputs=inputs)
     rep.data["warnings"].append(
         "a mixture of motions: lives and equivalent loads by Miner's rule over the shares of"
         " operating time; peak times (peak_at) and bearing oscillation amplitudes are those of"

@@ -138,10 +138,7 @@ def _sizing_compute(r: Results) -> dict[str, float]:
     ``sizing.checked`` 1 when no part lacks the data to be checked; per gear
     pair its safety margins (Lewis, AGMA bending and contact; NaN where not rated)."""
     from ..sizing.report import build_report
-    spec = r.mechanism.spec
-    if spec is None:
-        raise ValueError("the sizing metric needs the mechanism's spec")
-    data = build_report(spec, r).data
+    data = build_report(r).data
     out = {"sizing.pass": 1.0 if data["status"] == "pass" else 0.0,
            "sizing.checked": 0.0 if data["incomplete"] else 1.0}
     for g in r.mechanism.gears.names:

@@ -440,7 +440,8 @@ def test_report_with_trajectory_records_the_fingerprint(tmp_path, rotary):
     fp = json.loads((out / "summary.json").read_text())["fingerprint"]
     from grmtool.fingerprint import file_fingerprint, mechanism_fingerprint
     assert fp["trajectory"] == file_fingerprint(traj)
-    assert fp["mechanism"] == mechanism_fingerprint(grmtool.load_mechanism(mech).spec)
+    from grmtool.schema import load_spec
+    assert fp["mechanism"] == mechanism_fingerprint(load_spec(mech)[0])
     ok("report", mech, "--results", out, "--no-plots")
 
 
@@ -634,7 +635,7 @@ def test_idler_is_flagged_as_reversed_bending():
     mech = grmtool.compile_mechanism(spec, lines, str(path))
     traj = read_trajectory_csv(ROOT / "mechanisms" / "planar-2dof-idler-reach.csv",
                                mech.primary_joint_names)
-    rep = build_report(spec, grmtool.analyze(mech, traj))
+    rep = build_report(grmtool.analyze(mech, traj))
     g = rep.data["gears"]
     assert g["g_d2i"]["settings"]["idler"]["value"] == [False, True]
     assert g["g_if"]["settings"]["idler"]["value"] == [True, False]

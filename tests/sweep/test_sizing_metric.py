@@ -25,7 +25,7 @@ def test_sizing_metric_matches_the_report(tmp_path):
     metric = resolve_metric("sizing")
     values = metric.compute(r)
     assert sorted(values) == sorted(metric.columns(mech))
-    data = build_report(mech.spec, r).data
+    data = build_report(r).data
     assert values["sizing.pass"] == (1.0 if data["status"] == "pass" else 0.0)
     # the plastic wrist bevels rated on bending only: incomplete
     assert data["status"] == "incomplete"

@@ -79,16 +79,14 @@ def test_ldd_streamed_weights_are_the_reports():
 def test_report_equivalent_loads_from_the_spectra():
     """The report's fatigue-equivalent tangential loads (overall and per flank) are those
     of the load spectra collected chunk by chunk from the same analysis."""
-    from grmtool.schema import load_spec
     from grmtool.sizing.report import build_report
     from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
     path = ROOT / "mechanisms" / "paper-3dof-sized.yaml"
     mech = load_mechanism(path)
-    spec, lines = load_spec(path)
     tr = duty_cycle([0, 0, 0], [Move([1.5, 0.6, -0.8], 0.8), Dwell(0.2), Move([-0.5, 0.2, 0.3], 0.6)],
                     return_to_start=True, return_duration=0.7, rate_hz=2000)
     r = inverse_dynamics(mech, tr.theta, tr.theta_d, tr.theta_dd, t=tr.t)
-    rep = build_report(spec, r, lines=lines, file=str(path)).data
+    rep = build_report(r).data
     for name, g in rep["gears"].items():
         st = g["settings"]
         col = SpectraCollector(mech, {"bending": st["bending_exponent"]["value"],

@@ -90,6 +90,14 @@ def load(tmp_path, text, name="mech.yaml"):
     return grmtool.load_mechanism(path)
 
 
+def load_file_spec(tmp_path, text, name="mech.yaml"):
+    """The validated schema of the file (what the compiled sizing part is built from)."""
+    from grmtool.schema import load_spec
+    path = tmp_path / name
+    path.write_text(text, encoding="utf-8")
+    return load_spec(path)[0]
+
+
 def _same(a: grmtool.Mechanism, b: grmtool.Mechanism):
     for attr in ("gravity", "mass", "com_in_link", "inertia_in_link", "theta_offset",
                  "rot_x_alpha", "p_in_child", "fixed_rot", "fixed_origin", "A"):
@@ -104,7 +112,7 @@ def test_units_give_the_si_mechanism(tmp_path, text):
     si = load(tmp_path, SPUR_SI, "si.yaml")
     other = load(tmp_path, text)
     _same(si, other)
-    g, a = other.spec.gears["g_pa"], other.spec.actuators["M1"]
+    g, a = other.sizing.gear("g_pa"), other.sizing.actuator("M1")
     assert g.module == pytest.approx(1e-3, rel=1e-12)
     assert g.face_width == pytest.approx(8e-3, rel=1e-12)
     assert a.max_speed == pytest.approx(3000 * 2 * math.pi / 60, rel=1e-12)
@@ -113,7 +121,7 @@ def test_units_give_the_si_mechanism(tmp_path, text):
 
 
 def test_angle_string_in_a_radian_file_is_radians(tmp_path):
-    spec = load(tmp_path, SPUR_STRINGS).spec
+    spec = load_file_spec(tmp_path, SPUR_STRINGS)
     assert spec.angle_unit == "rad"
     assert spec.gears["g_pa"].pressure_angle == pytest.approx(20 * math.pi / 180, rel=1e-12)
     assert spec.joints["motor"].dh.theta == pytest.approx(-math.pi / 2, rel=1e-12)
@@ -122,7 +130,7 @@ def test_angle_string_in_a_radian_file_is_radians(tmp_path):
 def test_units_angle_sets_the_angle_unit(tmp_path):
     text = SPUR_BLOCK.replace("angle: deg", "angle: rad").replace("theta: -90}", "theta: -1.5707963267948966}")
     text = text.replace("pressure_angle: 20,", "pressure_angle: 0.3490658503988659,")
-    spec = load(tmp_path, text).spec
+    spec = load_file_spec(tmp_path, text)
     assert spec.angle_unit == "rad"
     _same(load(tmp_path, SPUR_SI, "si.yaml"), load(tmp_path, text))
 
@@ -134,10 +142,10 @@ def test_sizing_keys_with_units(tmp_path):
                         "  motor:    {parent: base, child: pinion, dh: {a: 0.108, alpha: 0, d: -0.04, theta: -90},"
                         "\n            bearing: {life_hours: 2 years, moment: {type: crossed-roller,"
                         " pitch_diameter: 60 mm, C: 12 kN, C0: 15000}}}")
-    spec = load(tmp_path, text).spec
-    m = spec.gears["g_pa"].material
+    part = load(tmp_path, text).sizing                  # what the report reads: SI
+    m = part.gear("g_pa").material
     assert (m.bending_allowable, m.elastic_modulus) == (pytest.approx(450e6), pytest.approx(206e9))
-    b = spec.joints["motor"].bearing
+    b = part.bearing("motor")
     assert b.life_hours == pytest.approx(2 * 365.25 * 24, rel=1e-9)
     assert (b.moment.pitch_diameter, b.moment.C, b.moment.C0) == (
         pytest.approx(0.06), pytest.approx(12e3), pytest.approx(15e3))
