@@ -18,9 +18,10 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, fields
+from typing import TYPE_CHECKING
 
-from ..schema import LineMap, MechanismSpec, key_path
-from ..schema.sizing import SizingSpec
+if TYPE_CHECKING:        # the builder reads the schema; the dataclasses need none of it
+    from ..schema import LineMap, MechanismSpec
 
 
 @dataclass(frozen=True)
@@ -200,6 +201,8 @@ def build_sizing_part(spec: MechanismSpec, lines: LineMap | None = None,
                       file: str | None = None) -> SizingPart:
     """The :class:`SizingPart` of a validated mechanism file (no checks: the sizing
     checks run when a report is built, naming the key and line kept here)."""
+    from ..schema import LineMap, key_path
+    from ..schema.sizing import SizingSpec
     lines = lines or LineMap()
     to_rad = math.pi / 180.0 if spec.angle_unit == "deg" else 1.0
 

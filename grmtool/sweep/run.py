@@ -134,7 +134,7 @@ def _mixture_metrics(ctx: Context, mech, mix: MixtureInput, metrics: dict,
 def _located_in_base(exc: GrmError, ctx: Context) -> GrmError:
     """Drop a line number that is not the line of the key at fault (a key the variant
     added to the base mechanism has no line there; the loader falls back to a parent)."""
-    from .variants import parse_path
+    from .keypath import parse_path
     if exc.line is None or exc.file != ctx.mech_file or not exc.key:
         return exc
     try:

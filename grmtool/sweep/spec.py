@@ -24,6 +24,7 @@ from pydantic import (AfterValidator, BaseModel, ConfigDict, Field, ValidationEr
 from ..errors import GrmError, SweepError
 from ..schema.yamlio import LineMap, key_path, load_yaml
 from .expr import RESERVED, Expr, ExprError
+from .keypath import parse_path
 
 def _parsed(text: str) -> str:
     Expr(text)                                   # ExprError is a ValueError: a key's error
@@ -277,7 +278,6 @@ def parse_sweep(data: Any, lines: LineMap | None = None, file: str = "<sweep>") 
         raise SweepError(str(exc), file=file) from None
     columns: dict[str, int] = {}
     paths: dict[tuple, int] = {}
-    from .variants import parse_path
     for i, p in enumerate(spec.parameters):
         where = dict(file=file, key=f"parameters[{i}]", line=lines.line_of(("parameters", i)))
         if p.column in columns:

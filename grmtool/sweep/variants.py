@@ -19,7 +19,6 @@ refused, since they are a typo far more often than an intent.
 from __future__ import annotations
 
 import itertools
-import re
 from dataclasses import dataclass
 from statistics import NormalDist
 from typing import Any
@@ -29,10 +28,10 @@ import numpy as np
 from ..errors import SweepError
 from ..schema.yamlio import LineMap, key_path
 from .expr import Expr, ExprError
+from .keypath import get_path, parse_path, set_path  # noqa: F401 (also from here)
 from .spec import ParameterSpec, SweepSpec
 
 COLLECTIONS = ("links", "joints", "gears", "actuators")
-_TOKEN = re.compile(r"\.?([^.\[\]]+)|\[([0-9]+)\]")
 
 
 @dataclass(frozen=True)
@@ -43,49 +42,6 @@ class Variant:
     id: int
     values: dict
     error: str | None = None
-
-
-def parse_path(text: str) -> tuple:
-    """``"gears.g41.teeth[0]"`` -> ``("gears", "g41", "teeth", 0)``."""
-    out: list = []
-    pos = 0
-    for m in _TOKEN.finditer(text):
-        if m.start() != pos:
-            break
-        out.append(m.group(1) if m.group(1) is not None else int(m.group(2)))
-        pos = m.end()
-    if pos != len(text) or not out or not isinstance(out[0], str):
-        raise ValueError(f"not a key path: {text!r}")
-    return tuple(out)
-
-
-_MISSING = object()
-
-
-def get_path(data: Any, path: tuple, default: Any = _MISSING) -> Any:
-    for part in path:
-        try:
-            data = data[part]
-        except (KeyError, IndexError, TypeError):
-            if default is _MISSING:
-                raise KeyError(key_path(path)) from None
-            return default
-    return data
-
-
-def set_path(data: Any, path: tuple, value: Any) -> Any:
-    """A copy of ``data`` with ``value`` at ``path``; only the containers along the path
-    are copied (the rest is shared), missing mapping keys are created."""
-    if not path:
-        return value
-    head, rest = path[0], path[1:]
-    if isinstance(head, int):
-        out = list(data)
-        out[head] = set_path(out[head], rest, value)
-        return out
-    out = dict(data) if isinstance(data, dict) else {}
-    out[head] = set_path(out.get(head, {}), rest, value)
-    return out
 
 
 def apply_values(base: dict, paths: dict[str, tuple], values: dict) -> dict:
