@@ -11,7 +11,7 @@ STATUS_STYLE = {"pass": "green", "fail": "bold red", "incomplete": "yellow"}
 
 def report_tables(data: dict, console: Console) -> None:
     """One table per part type, its notes, and the overall status."""
-    from ..sizing.report import tables
+    from ..sizing.report_text import tables
     for table in tables(data):
         if not table["rows"]:
             continue
@@ -35,7 +35,7 @@ def report_tables(data: dict, console: Console) -> None:
             console.print(f"  [yellow]note:[/yellow] {escape(note)}")
     for w in data["warnings"]:
         console.print(f"[yellow]warning:[/yellow] {escape(w)}")
-    from ..sizing.report import status_line
+    from ..sizing.verdict import status_line
     status = data["status"]
     style = STATUS_STYLE[status]
     rest = status_line(data)[len(status):]
