@@ -80,3 +80,31 @@ def test_sizing_metric_through_the_sweep(tmp_path):
     thin, wide = rows[(0.004, True)], rows[(0.02, True)]
     assert thin["sizing.g41.contact"] < 1 and thin["sizing.pass"] == 0.0 and thin["sizing.checked"] == 1.0
     assert wide["sizing.g67.contact"] > 0 and wide["sizing.pass"] == 1.0 and wide["feasible"] is True
+
+
+def test_a_variant_the_sizing_check_refuses_names_the_file_key_and_line(tmp_path):
+    """A variant whose module disagrees with its pitch radius and teeth is invalid, and
+    its error (raised when the report is built from the compiled sizing part) names the
+    mechanism file, the key and its line, like every other compile error of a variant."""
+    import sys
+    sys.path.insert(0, str(Path(__file__).parent))
+    from sweep_helpers import ok
+    from grmtool.sweep.table import read_table
+    mech = ROOT / "mechanisms" / "paper-3dof-sized.yaml"
+    lines = (ROOT / "mechanisms" / "paper-3dof-reach.csv").read_text().splitlines()
+    (tmp_path / "reach.csv").write_text("\n".join(lines[:101]) + "\n")
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"name: modules\nmechanism: {mech.as_posix()}\ntrajectories: [reach.csv]\n"
+                     "parameters:\n  - {path: gears.g41.module, name: m41, values: [0.002, 0.004]}\n"
+                     "samples: {method: grid}\nmetrics: [sizing]\n")
+    out = tmp_path / "out"
+    r = ok("sweep", sweep, "--out", out, "--workers", "0", "--engine", "numpy",
+           "--format", "csv")
+    assert "2 of 2 variants: 1 ok, 1 invalid, 0 error" in r.stdout, r.stdout
+    rows = {row["m41"]: row for row in read_table(out)}
+    assert rows[0.002]["status"] == "ok"
+    bad = rows[0.004]
+    assert bad["status"] == "invalid"
+    line = next(i for i, t in enumerate(mech.read_text().splitlines(), 1) if "module: 0.002" in t)
+    assert bad["error"].startswith(f"{mech}:{line}: gears.g41.module: 0.004 m differs from the"), \
+        bad["error"]
