@@ -91,23 +91,23 @@ PRESET_NOTES = {
 }
 
 
-def resolve(spec) -> Material:
+def resolve(given) -> Material:
     """A :class:`~grmtool.model.sizing_part.MaterialPart` (or anything with its fields)
     -> :class:`Material`; explicit
     values override the preset's."""
-    preset = spec.preset
-    hb = spec.hardness
+    preset = given.preset
+    hb = given.hardness
     if preset is None:
         base = Material("explicit", "none", 0.0, None, 0.0, 0.0, hb,
                         "explicit values from the mechanism file", "as given")
     elif preset == "through-hardened":
-        st, sc = _through_hardened(hb, spec.grade) if hb is not None else (0.0, 0.0)
+        st, sc = _through_hardened(hb, given.grade) if hb is not None else (0.0, 0.0)
         base = Material(preset, preset, st, sc, STEEL_E, STEEL_NU, hb, *PRESET_NOTES[preset])
     elif preset == "carburized":
-        st, sc = (380.0 * MPA, 1240.0 * MPA) if spec.grade == 1 else (450.0 * MPA, 1550.0 * MPA)
+        st, sc = (380.0 * MPA, 1240.0 * MPA) if given.grade == 1 else (450.0 * MPA, 1550.0 * MPA)
         base = Material(preset, preset, st, sc, STEEL_E, STEEL_NU, hb, *PRESET_NOTES[preset])
     elif preset == "nitrided":
-        st, sc = _nitrided(hb, spec.grade) if hb is not None else (0.0, 0.0)
+        st, sc = _nitrided(hb, given.grade) if hb is not None else (0.0, 0.0)
         base = Material(preset, preset, st, sc, STEEL_E, STEEL_NU, hb, *PRESET_NOTES[preset])
     elif preset == "aluminium":
         base = Material(preset, "none", 105.0 * MPA, None, 71.7 * GPA, 0.33, hb,
@@ -120,9 +120,9 @@ def resolve(spec) -> Material:
                         *PRESET_NOTES[preset])
     else:                                   # the file admits no other name
         raise ValueError(f"unknown material preset {preset!r}")
-    overrides = {k: getattr(spec, k) for k in ("bending_allowable", "contact_allowable",
+    overrides = {k: getattr(given, k) for k in ("bending_allowable", "contact_allowable",
                                                "elastic_modulus", "poisson")
-                 if getattr(spec, k) is not None}
+                 if getattr(given, k) is not None}
     if not overrides:
         return base
     fields = base.__dict__ | overrides
