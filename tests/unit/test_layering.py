@@ -16,10 +16,16 @@ ROOT = Path(__file__).resolve().parents[2]
 PKG = ROOT / "grmtool"
 
 #: Modules below the schema: they work on the compiled Mechanism and its arrays.
+#: (Above it: schema/, model/compile.py and model/sizing_part.py, which turn the schema
+#: into the model; the CLI, grmtool/__init__.py, docgen.py, interop/, and sweep/spec.py,
+#: plan.py, variants.py, run.py, which edit the mechanism file's data before compiling.)
 BELOW = sorted({*(PKG / "dynamics").glob("*.py"), *(PKG / "sizing").glob("*.py"),
-                *(PKG / "view").glob("*.py"), PKG / "sweep" / "metrics.py",
-                PKG / "output.py", PKG / "sink.py", PKG / "results.py",
-                PKG / "model" / "mechanism.py"})
+                *(PKG / "view").glob("*.py"), *(PKG / "trajectory").glob("*.py"),
+                PKG / "sweep" / "metrics.py", PKG / "output.py", PKG / "sink.py",
+                PKG / "results.py", PKG / "analysis.py", PKG / "simulate.py",
+                PKG / "mixture.py", PKG / "plots.py", PKG / "spectra.py",
+                PKG / "streamstats.py", PKG / "parallel.py", PKG / "fingerprint.py",
+                PKG / "graphview.py", PKG / "model" / "mechanism.py"})
 
 
 def module_name(path: Path) -> str:
