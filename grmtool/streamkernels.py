@@ -1,0 +1,124 @@
+"""The compiled kernels of :mod:`grmtool.streamstats` (numba, ``cache=True``,
+``nogil=True``). Imported only when a chunk is long enough for them, so that a short run
+imports no numba. Module-level functions (not closures), so that numba's cache finds them
+again in the next process: a jitted closure that calls other jitted closures is compiled
+anew in every process (its key holds the callees' identities).
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, nogil=True)
+def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):
+    # out rows: time, revolutions, load*time, speed*time, x1*time, x2*time, then
+    # revolutions * mag**p for each exponent
+    for i in range(flat.shape[0]):
+        b = flat[i]
+        t = wt[i]
+        q = wq[i]
+        m = mag[i]
+        out[0, b] += t
+        out[1, b] += q
+        out[2, b] += t * m
+        out[3, b] += t * spd[i]
+        out[4, b] += t * x1[i]
+        out[5, b] += t * x2[i]
+        for e in range(exps.shape[0]):
+            out[6 + e, b] += q * m ** exps[e]
+
+@njit(cache=True, nogil=True)
+def _leaf(y, lo, n, buf):
+    # a block of numpy's pairwise sum (n <= 128); each square is stored before it
+    # is summed (never fused into a multiply-add)
+    for j in range(n):
+        buf[j] = y[lo + j] * y[lo + j]
+    if n < 8:
+        res = 0.0
+        for i in range(n):
+            res += buf[i]
+        return res
+    r0, r1, r2, r3 = buf[0], buf[1], buf[2], buf[3]
+    r4, r5, r6, r7 = buf[4], buf[5], buf[6], buf[7]
+    i = 8
+    stop = n - (n % 8)
+    while i < stop:
+        r0 += buf[i]
+        r1 += buf[i + 1]
+        r2 += buf[i + 2]
+        r3 += buf[i + 3]
+        r4 += buf[i + 4]
+        r5 += buf[i + 5]
+        r6 += buf[i + 6]
+        r7 += buf[i + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += buf[i]
+        i += 1
+    return res
+
+@njit(cache=True, nogil=True)
+def _pairwise(y, n, buf, st):
+    # numpy's pairwise_sum (loops_utils.h.src) of y²: halves rounded down to a
+    # multiple of 8 until a block of <= 128, without recursion (st: (3, 128) int64
+    # stack of lo, n, state; the partial sums go on ``vals``)
+    vals = np.empty(128)
+    sp = 0
+    vp = 0
+    st[0, 0], st[1, 0], st[2, 0] = 0, n, 0
+    while sp >= 0:
+        lo, m = st[0, sp], st[1, sp]
+        if m <= 128:
+            vals[vp] = _leaf(y, lo, m, buf)
+            vp += 1
+            sp -= 1
+            continue
+        n2 = m // 2
+        n2 -= n2 % 8
+        state = st[2, sp]
+        if state == 0:
+            st[2, sp] = 1
+            sp += 1
+            st[0, sp], st[1, sp], st[2, sp] = lo, n2, 0
+        elif state == 1:
+            st[2, sp] = 2
+            sp += 1
+            st[0, sp], st[1, sp], st[2, sp] = lo + n2, m - n2, 0
+        else:
+            vals[vp - 2] = vals[vp - 2] + vals[vp - 1]
+            vp -= 1
+            sp -= 1
+    return vals[0]
+
+@njit(cache=True, nogil=True)
+def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H):
+    N = O.shape[1]
+    buf = np.empty(128)
+    st = np.empty((3, 128), np.int64)
+    for c in range(first, last):
+        kind, a, b = tasks[c, 0], tasks[c, 1], tasks[c, 2]
+        if kind == 1:
+            x, z, h = O[a], O[b], H[tasks[c, 3]]
+            for i in range(N):
+                h[i] = math.hypot(x[i], z[i])
+            y = h
+        else:
+            y = O[a]
+        best = -1.0
+        k = 0
+        nan = False
+        for i in range(N):
+            v = abs(y[i])
+            if v > best:
+                best = v
+                k = i
+            elif v != v:
+                nan = True
+        k_out[c] = k
+        peak_out[c] = best
+        bad[c] = nan
+        sumsq_out[c] = _pairwise(y, N, buf, st)
