@@ -171,6 +171,46 @@ class _Ldd:
                       "x1": 0.0 if x1 is None else float(abs(x1[-1])),
                       "x2": 0.0 if x2 is None else float(abs(x2[-1]))}
 
+    def add_columns(self, t: np.ndarray, load: np.ndarray, QD: np.ndarray, Q: np.ndarray,
+                    combo: tuple, x1: np.ndarray | None = None,
+                    x2: np.ndarray | None = None) -> None:
+        """As :meth:`add`, in one compiled pass over the chunk (numba): the speed and the
+        angle are ``c1 X[:, j1] + c2 X[:, j2]`` of the columns of ``QD`` (rad/s) and ``Q``
+        (rad), ``combo = (j1, c1, j2, c2)`` with coefficients ±1 (``j2 = -1``: one
+        column), which is a matrix-vector product's value to the bit (the products are
+        exact; a sum of two terms does not depend on the order). Every bin sum is the
+        numpy path's, bit for bit (tests/unit/test_spectra.py)."""
+        from .streamkernels import _ldd_chunk, _ldd_top
+        n = t.size
+        if n == 0:
+            return
+        j1, c1, j2, c2 = int(combo[0]), float(combo[1]), int(combo[2]), float(combo[3])
+        top_l, top_s = _ldd_top(load, QD, j1, c1, j2, c2)
+        self._grow(float(top_l), float(top_s))
+        p = self._prev
+        dt0 = dq0 = 0.0
+        if p is not None:
+            a0 = float(Q[0, j1]) * c1 if j2 < 0 else float(Q[0, j1]) * c1 + float(Q[0, j2]) * c2
+            dt0 = 0.5 * (t[0] - p["t"])
+            dq0 = 0.5 * abs(a0 - p["q"]) / TWO_PI
+            self._deposit(np.array([p["fl"]]), np.array([p["il"]]), np.array([p["is"]]),
+                          np.array([dt0]), np.array([dq0]), np.array([p["mag"]]),
+                          np.array([p["spd"]]), np.array([p["x1"]]), np.array([p["x2"]]))
+        names = self._names()
+        exps = np.array(list(self.exponents.values()), dtype=np.float64)
+        out = np.zeros((len(names), self.flanks * LOAD_BINS * SPEED_BINS))
+        last = np.empty(8)
+        has_x = x1 is not None
+        _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1 if has_x else t, x2 if has_x else t,
+                   has_x, self.flanks, float(self.load.h), float(self.speed.h), LOAD_BINS,
+                   SPEED_BINS, exps, _power_limit(exps), p is not None, float(dt0),
+                   float(dq0), out, last)
+        for row, key in enumerate(names):
+            self.data[key] += out[row].reshape(self.data[key].shape)
+        self._prev = {"t": float(t[-1]), "q": float(last[7]), "fl": int(last[0]),
+                      "il": int(last[1]), "is": int(last[2]), "mag": float(last[3]),
+                      "spd": float(last[4]), "x1": float(last[5]), "x2": float(last[6])}
+
     def _deposit(self, fl, il, is_, wt, wq, mag, spd, x1, x2) -> None:
         from .streamstats import deposit
         flat = ((fl * LOAD_BINS + il) * SPEED_BINS + is_).astype(np.int64)
@@ -212,6 +252,24 @@ class _Ldd:
                         float(d["revolutions"][f, k, j]), mean("load_time"), mean("speed_time"),
                         mean("x1_time"), mean("x2_time")])
         return out
+
+
+def _power_limit(exps: np.ndarray) -> float:
+    """A load up to which ``load ** p`` is finite (<= 1e300) for every exponent (all > 0),
+    else -1: a sample without rotation below it adds exactly +0 to the power sums."""
+    if exps.size == 0 or not np.all(exps > 0):
+        return -1.0
+    return 10.0 ** (300.0 / float(exps.max()))
+
+
+def unit_combination(row: np.ndarray) -> tuple | None:
+    """``(j1, c1, j2, c2)`` when ``X @ row`` is ``c1 X[:, j1] + c2 X[:, j2]`` with
+    coefficients ±1 (one or two nonzero entries; ``j2 = -1`` for one), else None."""
+    nz = np.flatnonzero(row)
+    if not 1 <= nz.size <= 2 or not np.all(np.abs(row[nz]) == 1.0):
+        return None
+    j2, c2 = (int(nz[1]), float(row[nz[1]])) if nz.size == 2 else (-1, 0.0)
+    return int(nz[0]), float(row[nz[0]]), j2, c2
 
 
 # ------------------------------------------------------------------------ rainflow
@@ -307,7 +365,12 @@ LDD_HEADER = ["part", "flank", "load_low", "load_high", "speed_low_rpm", "speed_
 
 class SpectraCollector:
     """The load spectra of an analysis, chunk by chunk (:meth:`add`), written by
-    :meth:`write` into the analysis folder (:data:`SPECTRUM_FILES`)."""
+    :meth:`write` into the analysis folder (:data:`SPECTRUM_FILES`). A chunk of
+    ``COMPILED_MIN_SAMPLES`` or more takes one compiled pass per part
+    (:meth:`_Ldd.add_columns`; ``fused = False``: :meth:`_Ldd.add` on numpy's products,
+    the same numbers, for tests and benchmarks)."""
+
+    fused = True
 
     def __init__(self, mech, gear_exponents: dict[str, float] | None = None):
         self.mech = mech
@@ -325,6 +388,10 @@ class SpectraCollector:
         gs = self.mech.gears
         q = r.joint_angle
         qd = r.joint_rate if r.joint_rate is not None else np.gradient(q, r.t, axis=0)
+        from .streamstats import COMPILED_MIN_SAMPLES, HAVE_NUMBA
+        if self.fused and HAVE_NUMBA and r.samples >= COMPILED_MIN_SAMPLES:
+            self._add_compiled(r, q, qd, bearing)
+            return
         for u, name in enumerate(gs.names):
             f = r.tangential[name]
             self.gears[name].add(r.t, f, qd @ gs.rotation_j[u], q @ gs.rotation_j[u])
@@ -335,6 +402,25 @@ class SpectraCollector:
         for j, name in enumerate(self.mech.joint_names):
             self.bearings[name].add(r.t, bearing[f"{name}.radial"], qd[:, j], q[:, j],
                                     bearing[f"{name}.axial"], bearing[f"{name}.tilt"])
+
+    def _add_compiled(self, r, q, qd, bearing) -> None:
+        """:meth:`add` of a long chunk: one compiled pass per part (the same numbers)."""
+        gs = self.mech.gears
+        for u, name in enumerate(gs.names):
+            f = r.tangential[name]
+            combo = unit_combination(gs.rotation_j[u])
+            if combo is None:           # general coefficients: numpy's products and sums
+                self.gears[name].add_columns(r.t, f, (qd @ gs.rotation_j[u])[:, None],
+                                             (q @ gs.rotation_j[u])[:, None], (0, 1.0, -1, 0.0))
+            else:
+                self.gears[name].add_columns(r.t, f, qd, q, combo)
+            self.rain[name].add(f)
+        if bearing is None:
+            from .output import bearing_columns
+            bearing = bearing_columns(r)
+        for j, name in enumerate(self.mech.joint_names):
+            self.bearings[name].add_columns(r.t, bearing[f"{name}.radial"], qd, q, (j, 1.0, -1, 0.0),
+                                            bearing[f"{name}.axial"], bearing[f"{name}.tilt"])
 
     def gear_equivalents(self) -> dict:
         """Equivalent tangential loads from the spectra, overall and per flank (N; None

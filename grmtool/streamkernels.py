@@ -122,3 +122,113 @@ def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H):
         peak_out[c] = best
         bad[c] = nan
         sumsq_out[c] = _pairwise(y, N, buf, st)
+
+
+# ------------------------------------------------------------- load duration distribution
+TWO_PI = 2.0 * math.pi
+RPM = 60.0 / TWO_PI
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _combined(X, i, j1, c1, j2, c2):
+    # c1 X[i, j1] (+ c2 X[i, j2]): the caller passes coefficients ±1 only, so the products
+    # are exact and the sum is the matrix-vector product's value whatever its order
+    if j2 < 0:
+        return X[i, j1] * c1
+    return X[i, j1] * c1 + X[i, j2] * c2
+
+
+@njit(cache=True, nogil=True)
+def _ldd_top(load, QD, j1, c1, j2, c2):
+    """(max |load|, max |speed| * RPM) of a chunk, NaN if any value is NaN (as
+    ``np.max``)."""
+    top_l = 0.0
+    top_s = 0.0
+    nan = False
+    for i in range(load.shape[0]):
+        m = abs(load[i])
+        s = abs(_combined(QD, i, j1, c1, j2, c2))
+        if m > top_l:
+            top_l = m
+        elif m != m:
+            nan = True
+        if s > top_s:
+            top_s = s
+        elif s != s:
+            nan = True
+    if nan:
+        return math.nan, math.nan
+    return top_l, top_s * RPM
+
+
+@njit(cache=True, nogil=True)
+def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl, ns,
+               exps, mlim, has_prev, wt0, wq0, out, last):
+    """One chunk of :meth:`grmtool.spectra._Ldd.add` in one pass: bins, flanks, the
+    trapezoidal time and revolution weights and the bin sums, each value computed by the
+    same operations in the same order as the numpy path (so the same bits). ``wt0``,
+    ``wq0``: added to the first sample's weights when ``has_prev`` (the interval from the
+    previous chunk).
+    A sample with no rotation (weight 0) and a load whose powers cannot overflow
+    (<= ``mlim``) adds exactly +0 to the power sums: the powers are skipped for it.
+    ``last``: the last sample's flank, load bin, speed bin, |load|, |speed| rpm, |x1|,
+    |x2|, angle."""
+    n = t.shape[0]
+    ne = exps.shape[0]
+    a_prev = 0.0
+    a_here = _combined(Q, 0, j1, c1, j2, c2)
+    for i in range(n):
+        f = load[i]
+        m = abs(f)
+        s = abs(_combined(QD, i, j1, c1, j2, c2)) * RPM
+        il = min(np.int64(m / hl), nl - 1)
+        is_ = min(np.int64(s / hs), ns - 1)
+        fl = 0
+        if flanks == 3:
+            if f > 0:
+                fl = 0
+            elif f < 0:
+                fl = 1
+            else:
+                fl = 2
+        b = (fl * nl + il) * ns + is_
+        wt = 0.0
+        wq = 0.0
+        if i < n - 1:
+            a_next = _combined(Q, i + 1, j1, c1, j2, c2)
+            wt += 0.5 * (t[i + 1] - t[i])
+            wq += 0.5 * (abs(a_next - a_here) / TWO_PI)
+        else:
+            a_next = a_here
+        if i > 0:
+            wt += 0.5 * (t[i] - t[i - 1])
+            wq += 0.5 * (abs(a_here - a_prev) / TWO_PI)
+        elif has_prev:
+            wt += wt0
+            wq += wq0
+        if has_x:
+            v1 = abs(x1[i])
+            v2 = abs(x2[i])
+        else:
+            v1 = 0.0
+            v2 = 0.0
+        out[0, b] += wt
+        out[1, b] += wq
+        out[2, b] += wt * m
+        out[3, b] += wt * s
+        out[4, b] += wt * v1
+        out[5, b] += wt * v2
+        if not (wq == 0.0 and m <= mlim):
+            for e in range(ne):
+                out[6 + e, b] += wq * m ** exps[e]
+        if i == n - 1:
+            last[0] = fl
+            last[1] = il
+            last[2] = is_
+            last[3] = m
+            last[4] = s
+            last[5] = v1
+            last[6] = v2
+            last[7] = a_here
+        a_prev = a_here
+        a_here = a_next

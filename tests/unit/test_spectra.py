@@ -118,3 +118,89 @@ def test_column_and_block_peaks_agree():
     assert k1.tolist() == k2.tolist() == np.argmax(np.abs(block), axis=1).tolist()
     assert np.array_equal(s1, s2)
     np.testing.assert_allclose(s1, np.einsum("ij,ij->i", block, block), rtol=1e-13)
+
+
+@pytest.mark.parametrize("cuts", [[60_000, 130_000], [7, 50_007, 100_100, 149_000]])
+def test_compiled_ldd_pass_is_the_numpy_paths_to_the_bit(cuts):
+    """_Ldd.add_columns (one compiled pass; speed and angle as ±1 combinations of joint
+    columns) gives every bin sum of _Ldd.add on the matrix-vector products, bit for bit:
+    growing bins, loads of 0 (the unloaded flank), samples without rotation, chunk joins.
+    As in the collector, chunks under COMPILED_MIN_SAMPLES take _Ldd.add on both sides
+    (numpy's power there is not the C library's pow that the compiled passes call)."""
+    pytest.importorskip("numba")
+    from grmtool.spectra import unit_combination
+    from grmtool.streamstats import COMPILED_MIN_SAMPLES
+    rng = np.random.default_rng(11)
+    N = 200_000
+    t = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, N))
+    Q = np.asfortranarray(np.cumsum(rng.normal(0, 0.01, (N, 4)), axis=0))
+    Q[1000:5000] = Q[999]                                   # a dwell: no rotation
+    QD = np.asfortranarray(np.gradient(Q, t, axis=0))
+    f = 100 * np.sin(np.linspace(0, 40, N)) * np.linspace(1, 30, N)   # grows: bins double
+    f[100:120] = 0.0
+    f[3000:3100] = -0.0
+    x1, x2 = rng.normal(size=N), np.abs(rng.normal(size=N))
+    exps = {"bending": 8.7, "contact": 6.6}
+    rows = [np.array([0, 1.0, 0, 0]), np.array([-1.0, 0, 0, 1.0]), np.array([0, 1.0, -1.0, 0])]
+    for row in rows:
+        combo = unit_combination(row)
+        assert combo is not None
+        for flanks, xs in ((3, (None, None)), (1, (x1, x2))):
+            a, b = _Ldd(exps, flanks), _Ldd(exps, flanks)
+            for sl in np.split(np.arange(N), cuts):
+                a.add(t[sl], f[sl], QD[sl] @ row, Q[sl] @ row,
+                      *(None if x is None else x[sl] for x in xs))
+                if sl.size >= COMPILED_MIN_SAMPLES:
+                    b.add_columns(t[sl], f[sl], QD[sl], Q[sl], combo,
+                                  *(None if x is None else x[sl] for x in xs))
+                else:
+                    b.add(t[sl], f[sl], QD[sl] @ row, Q[sl] @ row,
+                          *(None if x is None else x[sl] for x in xs))
+            assert a.load.h == b.load.h and a.speed.h == b.speed.h
+            for key in a.data:
+                assert np.array_equal(a.data[key], b.data[key]), (row, flanks, key)
+            assert a._prev == b._prev
+    assert unit_combination(np.array([0, 2.0, 0, 0])) is None
+    assert unit_combination(np.array([1.0, 1.0, 1.0, 0])) is None
+    assert unit_combination(np.zeros(4)) is None
+
+
+def test_collector_compiled_and_numpy_chunks_agree(monkeypatch, tmp_path):
+    """A collector fed long chunks by the compiled passes holds every bin sum, and writes
+    the spectrum files and summary, of one fed the same chunks by _Ldd.add on numpy's
+    products (``fused = False``), bit for bit; a gear whose rotation is no ±1 combination
+    of joints takes the matrix-vector product path."""
+    pytest.importorskip("numba")
+    import grmtool.spectra as sp
+    import grmtool.streamstats as ss
+    from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
+    mech = load_mechanism(ROOT / "mechanisms" / "paper-3dof.yaml")
+    tr = duty_cycle([0, 0, 0], [Move([1.5, 0.6, -0.8], 0.8), Dwell(0.2), Move([-0.5, 0.2, 0.3], 0.6)],
+                    return_to_start=True, return_duration=0.7, rate_hz=60_000)
+    r = inverse_dynamics(mech, tr.theta, tr.theta_d, tr.theta_dd, t=tr.t, engine="generated")
+    parts = [take(r, sl) for sl in np.array_split(np.arange(r.samples), 2)]
+    assert min(p.samples for p in parts) >= ss.COMPILED_MIN_SAMPLES
+    real = sp.unit_combination
+    taken = []
+
+    def combo(row):                 # gear 1 as if its rotation had general coefficients
+        taken.append(1)
+        return None if row is mech.gears.rotation_j[1] else real(row)
+    monkeypatch.setattr(sp, "unit_combination", combo)
+    texts, cols = {}, {}
+    for fused in (True, False):
+        col = cols[fused] = SpectraCollector(mech)
+        col.fused = fused
+        for p in parts:
+            col.add(p)
+        d = tmp_path / str(fused)
+        d.mkdir()
+        summary = col.write(d)
+        texts[fused] = (summary, {n: (d / n).read_bytes() for n in sp.SPECTRUM_FILES})
+    assert taken
+    for kind in ("gears", "bearings"):
+        for name, a in getattr(cols[True], kind).items():
+            b = getattr(cols[False], kind)[name]
+            for key in a.data:
+                assert np.array_equal(a.data[key], b.data[key]), (kind, name, key)
+    assert texts[True] == texts[False]
