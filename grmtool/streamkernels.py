@@ -94,8 +94,66 @@ def _pairwise(y, n, buf, st):
             sp -= 1
     return vals[0]
 
+# ---------------------------------------------------------------- hypot
+# glibc's hypot (sysdeps/ieee754/dbl-64/e_hypot.c, glibc >= 2.35, the build without FMA):
+# the Borges kernel on |x| >= |y| for the common range, a plain sum when |y| is below
+# 2^-54 |x|. Written with the same IEEE operations in the same order (no FMA: numba does
+# not contract without fastmath), so it gives the C library's bits wherever it applies;
+# the other inputs (NaN, infinities, |x| > 2^511, both tiny) go to the C library itself.
+# Used only after :func:`grmtool.streamstats.hypot_port_ok` has checked it against this
+# process's C library.
+_LARGE = 2.0 ** 511
+_TINY = 2.0 ** -511
+_EPS = 2.0 ** -54
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _hypot_row(x, z, h):
+    """h[i] = hypot(x[i], z[i]) for every i, as the C library's (see above). (IEEE
+    division: 0/0 is NaN in a lane whose value is not taken.)"""
+    n = x.shape[0]
+    rare = 0
+    for i in range(n):
+        a = abs(x[i])
+        b = abs(z[i])
+        lt = a < b
+        ax = b if lt else a
+        ay = a if lt else b
+        hh = math.sqrt(ax * ax + ay * ay)
+        d1 = hh - ay
+        t1a = ax * (2.0 * d1 - ax)
+        t2a = (d1 - 2.0 * (ax - ay)) * d1
+        d2 = hh - ax
+        t1b = 2.0 * d2 * (ax - 2.0 * ay)
+        t2b = (4.0 * d2 - ay) * ay + d2 * d2
+        c = hh <= 2.0 * ay
+        t1 = t1a if c else t1b
+        t2 = t2a if c else t2b
+        r = hh - (t1 + t2) / (2.0 * hh)
+        common = ax <= _LARGE and ay >= _TINY
+        plain = (common and ay <= ax * _EPS) or (ax <= _LARGE and ay < _TINY and ax >= ay / _EPS)
+        h[i] = (ax + ay) if plain else r
+        rare += 0 if (common or plain) else 1
+    if rare:
+        for i in range(n):
+            a = abs(x[i])
+            b = abs(z[i])
+            ax = b if a < b else a
+            ay = a if a < b else b
+            common = ax <= _LARGE and ay >= _TINY
+            plain = ax <= _LARGE and ay < _TINY and ax >= ay / _EPS
+            if not (common or plain):
+                h[i] = math.hypot(x[i], z[i])
+
+
 @njit(cache=True, nogil=True)
-def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H):
+def _hypot_libm(x, z, h):
+    for i in range(x.shape[0]):
+        h[i] = math.hypot(x[i], z[i])
+
+
+@njit(cache=True, nogil=True)
+def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H, port):
     N = O.shape[1]
     buf = np.empty(128)
     st = np.empty((3, 128), np.int64)
@@ -103,8 +161,10 @@ def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H):
         kind, a, b = tasks[c, 0], tasks[c, 1], tasks[c, 2]
         if kind == 1:
             x, z, h = O[a], O[b], H[tasks[c, 3]]
-            for i in range(N):
-                h[i] = math.hypot(x[i], z[i])
+            if port:
+                _hypot_row(x, z, h)
+            else:
+                _hypot_libm(x, z, h)
             y = h
         else:
             y = O[a]

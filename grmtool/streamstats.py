@@ -92,6 +92,46 @@ def _fused_kernel():
     return fn
 
 
+def hypot_sample(n: int = 200_000, seed: int = 20) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs that exercise every branch of a hypot: random magnitudes over the whole
+    double range, ratios about 2^-54, equal, zero, signed zero, subnormal, huge, NaN and
+    infinite values."""
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=n) * 10.0 ** rng.uniform(-8, 8, n)
+    y = x * 10.0 ** rng.uniform(-20, 1, n) * rng.choice([-1.0, 1.0], n)
+    wide = n // 8
+    x[:wide] = np.ldexp(rng.uniform(0.5, 1, wide), rng.integers(-1074, 1024, wide))
+    y[:wide] = np.ldexp(rng.uniform(0.5, 1, wide), rng.integers(-1074, 1024, wide))
+    near = slice(wide, 2 * wide)
+    y[near] = x[near] * 2.0 ** -54 * rng.uniform(0.5, 2.0, wide)
+    special = np.array([0.0, -0.0, 1.0, -1.0, 5e-324, 2.0 ** -511, 2.0 ** 511, 1.7e308,
+                        np.inf, -np.inf, np.nan, 3.0, 4.0])
+    sx, sy = np.meshgrid(special, special)
+    x = np.concatenate([x, sx.ravel(), y[:1000]])
+    y = np.concatenate([y, sy.ravel(), y[:1000]])
+    return x, y
+
+
+def hypot_port_ok() -> bool:
+    """Whether the compiled hypot (glibc's algorithm, :mod:`grmtool.streamkernels`) gives
+    this process's C library ``hypot`` (``np.hypot``) to the bit on :func:`hypot_sample`;
+    checked once per process. If not (another C library), the C library's own is called."""
+    ok = _COMPILED.get("hypot_ok")
+    if ok is None:
+        from .streamkernels import _hypot_row
+        x, y = hypot_sample()
+        h = np.empty_like(x)
+        _hypot_row(x, y, h)
+        with np.errstate(all="ignore"):
+            ref = np.hypot(x, y)
+        ok = bool(np.array_equal(h.view(np.uint64), ref.view(np.uint64))
+                  or (np.array_equal(np.isnan(h), np.isnan(ref))
+                      and np.array_equal(h[~np.isnan(h)].view(np.uint64),
+                                         ref[~np.isnan(ref)].view(np.uint64))))
+        _COMPILED["hypot_ok"] = ok
+    return ok
+
+
 def _row_of(a, base) -> int:
     """The row of the C-contiguous (K, N) ``base`` that 1-D ``a`` is, else -1."""
     if not (isinstance(a, np.ndarray) and a.ndim == 1 and a.dtype == np.float64
@@ -145,6 +185,7 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
         ss = np.empty(len(t))
         bad = np.zeros(len(t), np.bool_)
         kernel = _fused_kernel()
+        port = hypot_port_ok()
         from .parallel import _pool, split, threads
         n = max(1, min(n_threads or threads(), len(t)))
         # the threads' shares balanced by cost (a hypot column ~ 4 plain ones)
@@ -154,10 +195,10 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
         fused = [fused[i] for i in order]
         parts = _balanced(cost, n)
         if len(parts) == 1:
-            kernel(base, t, 0, len(t), kk, pp, ss, bad, H)
+            kernel(base, t, 0, len(t), kk, pp, ss, bad, H, port)
         else:
             list(_pool(len(parts)).map(
-                lambda sl: kernel(base, t, sl.start, sl.stop, kk, pp, ss, bad, H), parts))
+                lambda sl: kernel(base, t, sl.start, sl.stop, kk, pp, ss, bad, H, port), parts))
         for j, c in enumerate(fused):
             if t[j, 0] == HYPOT:
                 made[c] = H[t[j, 3]]

@@ -70,3 +70,27 @@ def test_short_or_loose_columns_take_numpy():
     kn, pn, sn, cols = _numpy(specs)
     assert k.tolist() == kn.tolist()
     assert np.array_equal(peak, pn) and np.array_equal(sumsq, sn)
+
+
+def test_compiled_hypot_is_the_c_librarys_to_the_bit():
+    """The compiled hypot (glibc's algorithm) against np.hypot (the C library's): every
+    branch (hypot_sample) and another random draw, bit for bit, NaN where NaN; on a C
+    library it does not reproduce, hypot_port_ok is False and the C library's is used."""
+    from grmtool.streamkernels import _hypot_row
+    if not ss.hypot_port_ok():
+        pytest.skip("this C library's hypot is not glibc's algorithm: the C library's is used")
+    for seed in (20, 21):
+        x, y = ss.hypot_sample(seed=seed)
+        h = np.empty_like(x)
+        _hypot_row(x, y, h)
+        with np.errstate(all="ignore"):
+            ref = np.hypot(x, y)
+        assert np.array_equal(np.isnan(h), np.isnan(ref))
+        keep = ~np.isnan(ref)
+        assert np.array_equal(h[keep].view(np.uint64), ref[keep].view(np.uint64))
+    # and the rows of a block, as the summary pass takes them
+    rng = np.random.default_rng(7)
+    O = rng.normal(size=(2, ss.FUSED_MIN_SAMPLES)) * 1e3
+    O[1, :500] = 0.0
+    *_, made = ss.peaks_of([(O[0], O[1])])
+    assert np.array_equal(made[0].view(np.uint64), np.hypot(O[0], O[1]).view(np.uint64))
