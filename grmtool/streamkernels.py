@@ -31,11 +31,25 @@ def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):
             out[6 + e, b] += q * m ** exps[e]
 
 @njit(cache=True, nogil=True)
-def _leaf(y, lo, n, buf):
+def _leaf(y, lo, n, buf, acc):
     # a block of numpy's pairwise sum (n <= 128); each square is stored before it
-    # is summed (never fused into a multiply-add)
+    # is summed (never fused into a multiply-add). On the way (the block is in cache):
+    # the running largest |value| in 8 lanes acc[0:8] (NaN never taken), acc[8] > 0 when
+    # a value is NaN
     for j in range(n):
         buf[j] = y[lo + j] * y[lo + j]
+    stop8 = n - (n % 8)
+    nan = 0.0
+    for j in range(0, stop8, 8):
+        for lane in range(8):
+            v = abs(y[lo + j + lane])
+            acc[lane] = v if v > acc[lane] else acc[lane]
+            nan += 0.0 if v == v else 1.0
+    for j in range(stop8, n):
+        v = abs(y[lo + j])
+        acc[0] = v if v > acc[0] else acc[0]
+        nan += 0.0 if v == v else 1.0
+    acc[8] += nan
     if n < 8:
         res = 0.0
         for i in range(n):
@@ -62,7 +76,7 @@ def _leaf(y, lo, n, buf):
     return res
 
 @njit(cache=True, nogil=True)
-def _pairwise(y, n, buf, st):
+def _pairwise(y, n, buf, st, acc):
     # numpy's pairwise_sum (loops_utils.h.src) of y²: halves rounded down to a
     # multiple of 8 until a block of <= 128, without recursion (st: (3, 128) int64
     # stack of lo, n, state; the partial sums go on ``vals``)
@@ -73,7 +87,7 @@ def _pairwise(y, n, buf, st):
     while sp >= 0:
         lo, m = st[0, sp], st[1, sp]
         if m <= 128:
-            vals[vp] = _leaf(y, lo, m, buf)
+            vals[vp] = _leaf(y, lo, m, buf, acc)
             vp += 1
             sp -= 1
             continue
@@ -156,6 +170,7 @@ def _hypot_libm(x, z, h):
 def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H, port):
     N = O.shape[1]
     buf = np.empty(128)
+    acc = np.empty(9)
     st = np.empty((3, 128), np.int64)
     for c in range(first, last):
         kind, a, b = tasks[c, 0], tasks[c, 1], tasks[c, 2]
@@ -168,20 +183,23 @@ def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H, port):
             y = h
         else:
             y = O[a]
+        # Σ y² in numpy's pairwise order, and on the way the largest |y| (NaN aside) and
+        # whether a value is NaN; then the first index of that largest |y| (as the first
+        # strictly greater value of a running scan: numpy's argmax of |y|)
+        acc[:] = -1.0
+        acc[8] = 0.0
+        sumsq_out[c] = _pairwise(y, N, buf, st, acc)
         best = -1.0
+        for lane in range(8):
+            best = acc[lane] if acc[lane] > best else best
         k = 0
-        nan = False
         for i in range(N):
-            v = abs(y[i])
-            if v > best:
-                best = v
+            if abs(y[i]) == best:
                 k = i
-            elif v != v:
-                nan = True
+                break
         k_out[c] = k
         peak_out[c] = best
-        bad[c] = nan
-        sumsq_out[c] = _pairwise(y, N, buf, st)
+        bad[c] = acc[8] > 0.0
 
 
 # ------------------------------------------------------------- load duration distribution
