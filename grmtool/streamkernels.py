@@ -253,7 +253,8 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
     |x2|, angle."""
     n = t.shape[0]
     ne = exps.shape[0]
-    a_prev = 0.0
+    ht_prev = 0.0
+    hq_prev = 0.0
     a_here = _combined(Q, 0, j1, c1, j2, c2)
     for i in range(n):
         f = load[i]
@@ -270,17 +271,23 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
             else:
                 fl = 2
         b = (fl * nl + il) * ns + is_
+        # half of the interval to the next sample, then half of the one from the last
+        # (each half computed once and carried to the next sample)
         wt = 0.0
         wq = 0.0
         if i < n - 1:
             a_next = _combined(Q, i + 1, j1, c1, j2, c2)
-            wt += 0.5 * (t[i + 1] - t[i])
-            wq += 0.5 * (abs(a_next - a_here) / TWO_PI)
+            ht_next = 0.5 * (t[i + 1] - t[i])
+            hq_next = 0.5 * (abs(a_next - a_here) / TWO_PI)
+            wt += ht_next
+            wq += hq_next
         else:
             a_next = a_here
+            ht_next = 0.0
+            hq_next = 0.0
         if i > 0:
-            wt += 0.5 * (t[i] - t[i - 1])
-            wq += 0.5 * (abs(a_here - a_prev) / TWO_PI)
+            wt += ht_prev
+            wq += hq_prev
         elif has_prev:
             wt += wt0
             wq += wq0
@@ -308,5 +315,6 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
             last[5] = v1
             last[6] = v2
             last[7] = a_here
-        a_prev = a_here
+        ht_prev = ht_next
+        hq_prev = hq_next
         a_here = a_next
