@@ -1,8 +1,22 @@
-"""Where a `grmtool analyze --summary-only` chunk's time goes, stage by stage, on one
-thread: reading the trajectory, the kernel (into reused buffers), the summary's peaks
-pass (:meth:`grmtool.sink._Peaks.add_specs`) and the load spectra
-(:meth:`grmtool.spectra.SpectraCollector.add`), each timed on its own (process CPU time
-and wall time), and printed per 10⁶ samples.
+"""Where the time of `grmtool analyze --summary-only` goes, stage by stage, per 10⁶
+samples: the streaming loop of :func:`grmtool.analysis.analyze_file` (reading, the
+kernel into reused buffers, an :class:`grmtool.sink.AnalysisSink` with ``summary_only``)
+run in this process on one thread, each stage timed where it runs (process CPU time and
+wall time):
+
+- ``read``: the next chunk of the trajectory file;
+- ``kernel``: the generated kernel (:func:`grmtool.parallel.run_compiled_threads`);
+- ``angles+power``: the rest of :func:`grmtool.analysis.inverse_dynamics` (joint angles
+  and rates ``G θ``, motor power, the Results);
+- ``peaks``: the summary's peaks, times and RMS (:meth:`grmtool.sink._Peaks.add_specs`);
+- ``spectra``: the load spectra (:meth:`grmtool.spectra.SpectraCollector.add`);
+- ``sink rest``: the rest of :meth:`grmtool.sink.AnalysisSink.add` (residuals, the
+  thinned copy for the plots);
+- ``finish``: :meth:`grmtool.sink.AnalysisSink.finish` without plots (rainflow residue,
+  spectrum files, summary.json), once per run, not scaled.
+
+The chunks while the buffer ring is filled (their outputs first touch new memory) are
+timed apart (``first chunks``), the others give the per-10⁶ figures.
 
     python benchmarks/reductions.py TRAJ.parquet [--mechanism mechanisms/paper-3dof.yaml]
 
@@ -10,86 +24,107 @@ Make the trajectory with, e.g. (1 000 001 samples):
 
     grmtool trajectory mechanisms/paper-3dof.yaml --out m1.parquet --via 60,20,-30 \\
         --return --duration 1 --dwell 0.5 --repeat 400
-
-The first chunk is left out of the figures (first touch of the buffers, kernel and
-compiled reductions loaded from their caches).
 """
 from __future__ import annotations
 
 import argparse
+import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 ROOT = Path(__file__).resolve().parents[1]
+STAGES = ("read", "kernel", "angles+power", "peaks", "spectra", "sink rest")
+
+
+class Clock:
+    """CPU and wall seconds per stage; nested stages are taken out of their parent."""
+
+    def __init__(self):
+        self.cpu = dict.fromkeys(STAGES, 0.0)
+        self.wall = dict.fromkeys(STAGES, 0.0)
+        self.on = False
+        self.stack: list[list[float]] = []
+
+    def wrap(self, stage, fn):
+        def timed(*a, **k):
+            c, w = time.process_time(), time.perf_counter()
+            self.stack.append([0.0, 0.0])
+            try:
+                return fn(*a, **k)
+            finally:
+                inner_c, inner_w = self.stack.pop()
+                dc, dw = time.process_time() - c, time.perf_counter() - w
+                if self.on:
+                    self.cpu[stage] += dc - inner_c
+                    self.wall[stage] += dw - inner_w
+                if self.stack:
+                    self.stack[-1][0] += dc
+                    self.stack[-1][1] += dw
+        return timed
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("trajectory")
     ap.add_argument("--mechanism", default=str(ROOT / "mechanisms" / "paper-3dof.yaml"))
-    ap.add_argument("--threads", type=int, default=1)
     args = ap.parse_args()
 
-    from grmtool.analysis import inverse_dynamics
+    import grmtool.analysis as an
+    import grmtool.parallel as par
     from grmtool import load_mechanism
-    from grmtool.parallel import BufferRing, set_threads
-    from grmtool.sink import SPECTRA_QUEUE, SUMMARY_GROUPS, _Peaks, _peak_specs
+    from grmtool.sink import SPECTRA_QUEUE, AnalysisSink, TableOptions, _Peaks
     from grmtool.spectra import SpectraCollector
     from grmtool.trajectory.stream import iter_trajectory
 
-    set_threads(args.threads)
+    par.set_threads(1)
+    clock = Clock()
+    par.run_compiled_threads = clock.wrap("kernel", par.run_compiled_threads)
+    _Peaks.add_specs = clock.wrap("peaks", _Peaks.add_specs)
+    SpectraCollector.add = clock.wrap("spectra", SpectraCollector.add)
+    AnalysisSink.add = clock.wrap("sink rest", AnalysisSink.add)
+    inverse = clock.wrap("angles+power", an.inverse_dynamics)
+
     mech = load_mechanism(args.mechanism)
     chunks = iter_trajectory(args.trajectory, mech.primary_joint_names,
                              actuator_names=mech.actuator_names, structure_matrix=mech.A)
-    ring = BufferRing(SPECTRA_QUEUE + 2)
-    peaks = {g: _Peaks() for g in SUMMARY_GROUPS}
-    spectra = SpectraCollector(mech)
-    stages = ("read", "kernel", "peaks", "spectra")
-    cpu = dict.fromkeys(stages, 0.0)
-    wall = dict.fromkeys(stages, 0.0)
-    counted = 0
-    first = True
-
-    def timed(stage, fn, *a):
-        c, w = time.process_time(), time.perf_counter()
-        out = fn(*a)
-        if not first:
-            cpu[stage] += time.process_time() - c
-            wall[stage] += time.perf_counter() - w
-        return out
-
-    while True:
-        traj = timed("read", next, chunks, None)
-        if traj is None:
-            break
-        r = timed("kernel", lambda: inverse_dynamics(
-            mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t, rates_derived=traj.rates_derived,
-            engine="generated", buffers=ring))
-
-        def summary():
-            bearing = None
-            for name in SUMMARY_GROUPS:
-                names, specs = _peak_specs(name, r)
-                made = peaks[name].add_specs(r.t, names, specs)
-                if name == "bearings":
-                    bearing = {n: made[c] if c in made else
-                               (np.abs(specs[c][0]) if n.endswith(".axial") else specs[c][0])
-                               for c, n in enumerate(names)
-                               if n.endswith((".radial", ".axial", ".tilt"))}
-            return bearing
-        bearing = timed("peaks", summary)
-        timed("spectra", spectra.add, r, bearing)
-        if not first:
-            counted += r.samples
-        first = False
+    read = clock.wrap("read", next)
+    ring = par.BufferRing(SPECTRA_QUEUE + 2)
+    warm = SPECTRA_QUEUE + 2
+    counted = done = 0
+    tic = time.perf_counter()
+    c0 = time.process_time()
+    first = None
+    with tempfile.TemporaryDirectory() as tmp:
+        with AnalysisSink(Path(tmp) / "o", plots=False, tables=TableOptions(summary_only=True),
+                          spectra=SpectraCollector(mech)) as sink:
+            while True:
+                if done == warm and first is None:
+                    first = (time.process_time() - c0, time.perf_counter() - tic)
+                    clock.on = True
+                traj = read(chunks, None)
+                if traj is None:
+                    break
+                r = inverse(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
+                            rates_derived=traj.rates_derived, engine="generated",
+                            buffers=ring)
+                sink.add(r)
+                done += 1
+                if clock.on:
+                    counted += r.samples
+            c, w = time.process_time(), time.perf_counter()
+            sink.finish({})
+            fin = (time.process_time() - c, time.perf_counter() - w)
     scale = 1e6 / max(counted, 1)
-    print(f"{counted} samples timed (first chunk left out), threads {args.threads}")
-    print(f"{'stage':>10} {'CPU s/1e6':>10} {'wall s/1e6':>11}")
-    for s in stages:
-        print(f"{s:>10} {cpu[s] * scale:10.3f} {wall[s] * scale:11.3f}")
-    print(f"{'total':>10} {sum(cpu.values()) * scale:10.3f} {sum(wall.values()) * scale:11.3f}")
+    print(f"{counted} samples in the figures; one thread")
+    print(f"{'stage':>14} {'CPU s/1e6':>10} {'wall s/1e6':>11}")
+    for s in STAGES:
+        print(f"{s:>14} {clock.cpu[s] * scale:10.3f} {clock.wall[s] * scale:11.3f}")
+    print(f"{'total':>14} {sum(clock.cpu.values()) * scale:10.3f} "
+          f"{sum(clock.wall.values()) * scale:11.3f}")
+    if first:
+        print(f"first {warm} chunks (buffers first touched, kernel loaded): "
+              f"{first[0]:.3f} s CPU, {first[1]:.3f} s wall")
+    print(f"finish (no plots): {fin[0]:.3f} s CPU, {fin[1]:.3f} s wall")
 
 
 if __name__ == "__main__":

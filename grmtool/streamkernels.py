@@ -256,6 +256,8 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
     ht_prev = 0.0
     hq_prev = 0.0
     a_here = _combined(Q, 0, j1, c1, j2, c2)
+    cur = -1
+    r0 = r1 = r2 = r3 = r4 = r5 = p0 = p1 = 0.0
     for i in range(n):
         f = load[i]
         m = abs(f)
@@ -297,14 +299,32 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
         else:
             v1 = 0.0
             v2 = 0.0
-        out[0, b] += wt
-        out[1, b] += wq
-        out[2, b] += wt * m
-        out[3, b] += wt * s
-        out[4, b] += wt * v1
-        out[5, b] += wt * v2
+        if b != cur:
+            # the current bin's sums are kept in registers while the samples stay in it
+            # (the same additions in the same order as adding into ``out`` each time)
+            if cur >= 0:
+                out[0, cur], out[1, cur], out[2, cur] = r0, r1, r2
+                out[3, cur], out[4, cur], out[5, cur] = r3, r4, r5
+                if ne > 0:
+                    out[6, cur] = p0
+                if ne > 1:
+                    out[7, cur] = p1
+            cur = b
+            r0, r1, r2, r3, r4, r5 = out[0, b], out[1, b], out[2, b], out[3, b], out[4, b], out[5, b]
+            p0 = out[6, b] if ne > 0 else 0.0
+            p1 = out[7, b] if ne > 1 else 0.0
+        r0 += wt
+        r1 += wq
+        r2 += wt * m
+        r3 += wt * s
+        r4 += wt * v1
+        r5 += wt * v2
         if not (wq == 0.0 and m <= mlim):
-            for e in range(ne):
+            if ne > 0:
+                p0 += wq * m ** exps[0]
+            if ne > 1:
+                p1 += wq * m ** exps[1]
+            for e in range(2, ne):
                 out[6 + e, b] += wq * m ** exps[e]
         if i == n - 1:
             last[0] = fl
@@ -318,3 +338,10 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
         ht_prev = ht_next
         hq_prev = hq_next
         a_here = a_next
+    if cur >= 0:
+        out[0, cur], out[1, cur], out[2, cur] = r0, r1, r2
+        out[3, cur], out[4, cur], out[5, cur] = r3, r4, r5
+        if ne > 0:
+            out[6, cur] = p0
+        if ne > 1:
+            out[7, cur] = p1
