@@ -149,7 +149,8 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
     """(index of the first largest |value|, that |value|, Σ value², hypot columns) of each
     spec: ``(y,)`` a column, ``(x, y)`` the column √(x² + y²). Columns that are rows of
     one (K, N) array (the generated kernel's outputs) of a long chunk take one compiled
-    pass per thread (the specs split between the threads); the others numpy's. Both give
+    pass per thread (the specs split between the threads), other long contiguous columns
+    the same pass one by one; the others numpy's. Both give
     the same numbers to the bit (numpy's pairwise sum, the C library's hypot;
     tests/unit/test_streamstats.py). The hypot columns are returned ({spec index: array};
     in rows of ``hypot_out``, (number of hypot specs, N), when given and used)."""
@@ -206,6 +207,23 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
                 rest.append(c)             # a NaN: numpy's answer, whatever it is
             else:
                 k[c], peak[c], sumsq[c] = kk[j], pp[j], ss[j]
+    # plain columns of their own (a product such as the motor power), long and
+    # contiguous: the same compiled pass, one column at a time
+    loose = [c for c in rest if len(specs[c]) == 1 and _long_contiguous(specs[c][0])]
+    if loose:
+        kernel = _fused_kernel()
+        one = np.zeros((1, 4), np.int64)
+        kk, pp, ss = np.empty(1, np.int64), np.empty(1), np.empty(1)
+        bad = np.zeros(1, np.bool_)
+        H = np.empty((1, 1))
+        rest = [c for c in rest if c not in loose]
+        for c in loose:
+            y = specs[c][0]
+            kernel(y.reshape(1, -1), one, 0, 1, kk, pp, ss, bad, H, False)
+            if bad[0]:
+                rest.append(c)
+            else:
+                k[c], peak[c], sumsq[c] = kk[0], pp[0], ss[0]
     for c in rest:
         spec = specs[c]
         if len(spec) == 1:
@@ -217,6 +235,12 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
         k[c], sumsq[c] = _peak_and_sumsq(y)
         peak[c] = abs(float(y[k[c]]))
     return k, peak, sumsq, made
+
+
+def _long_contiguous(y) -> bool:
+    return (HAVE_NUMBA and isinstance(y, np.ndarray) and y.ndim == 1
+            and y.dtype == np.float64 and y.flags.c_contiguous
+            and y.shape[0] >= FUSED_MIN_SAMPLES)
 
 
 def _balanced(cost: np.ndarray, n: int) -> list[slice]:

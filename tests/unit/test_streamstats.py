@@ -94,3 +94,30 @@ def test_compiled_hypot_is_the_c_librarys_to_the_bit():
     O[1, :500] = 0.0
     *_, made = ss.peaks_of([(O[0], O[1])])
     assert np.array_equal(made[0].view(np.uint64), np.hypot(O[0], O[1]).view(np.uint64))
+
+
+def test_long_columns_of_their_own_take_the_compiled_pass():
+    """A long contiguous column that is no row of the block (the motor power, a product)
+    takes the compiled pass too, with numpy's numbers; a NaN in it gives numpy's."""
+    N = ss.FUSED_MIN_SAMPLES + 3
+    rng = np.random.default_rng(8)
+    O = rng.normal(size=(2, N))
+    own = rng.normal(size=N) * 50.0
+    own[17] = own[40_000] = -400.0
+    with_nan = rng.normal(size=N)
+    with_nan[5] = np.nan
+    specs = [(O[0],), (own,), (O[1],), (with_nan,)]
+    calls = []
+    real = ss._fused_kernel
+    ss._fused_kernel, orig = (lambda: calls.append(1) or real()), ss._fused_kernel
+    try:
+        k, peak, sumsq, _ = ss.peaks_of(specs)
+        k2, peak2, sumsq2, _ = ss.peaks_of([(own,)])     # no block at all
+    finally:
+        ss._fused_kernel = orig
+    assert len(calls) >= 2
+    kn, pn, sn, _ = _numpy(specs)
+    assert k.tolist() == kn.tolist() and k[1] == 17
+    np.testing.assert_array_equal(peak, pn)
+    np.testing.assert_array_equal(sumsq, sn)
+    assert (k2[0], peak2[0], sumsq2[0]) == (kn[1], pn[1], sn[1])
