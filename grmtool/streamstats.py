@@ -1,11 +1,17 @@
 """Compiled one-pass reductions for the streamed summary and the load spectra (numba,
-``nogil=True``; numpy fallbacks give the same quantities when numba is missing).
+``nogil=True``, machine code cached: :mod:`grmtool.streamkernels`, imported only for
+chunks of ``COMPILED_MIN_SAMPLES`` / ``FUSED_MIN_SAMPLES`` or more, so that a short run
+imports no numba; numpy fallbacks give the same quantities when numba is missing).
 
 - :func:`block_peaks` / :func:`column_peaks`: per row of a (columns, samples) block (or
   per column of a list), the index of the largest |value| (the first, as
   :func:`numpy.argmax`) and the sum of squares (numpy's pairwise sum: a few ulps
   whatever the number of samples).
-- :func:`deposit`: the bin sums of :class:`grmtool.spectra._Ldd` in one pass.
+- :func:`peaks_of`: the same, with the bearing magnitudes √(x² + y²), in one compiled
+  pass per column (numpy's numbers to the bit; the C library's hypot, by a port of
+  glibc's algorithm where :func:`hypot_port_ok`).
+- :func:`deposit`: the bin sums of :class:`grmtool.spectra._Ldd` in one pass (the
+  spectra's whole per-part pass is :func:`grmtool.streamkernels._ldd_chunk`).
 """
 from __future__ import annotations
 
