@@ -186,6 +186,12 @@ class _Ldd:
             return
         j1, c1, j2, c2 = int(combo[0]), float(combo[1]), int(combo[2]), float(combo[3])
         top_l, top_s = _ldd_top(load, QD, j1, c1, j2, c2)
+        if not (math.isfinite(top_l) and math.isfinite(top_s)):
+            # NaN or infinite values: the numpy path, whatever it does with them
+            def column(X):
+                return X[:, j1] * c1 if j2 < 0 else X[:, j1] * c1 + X[:, j2] * c2
+            self.add(t, load, column(QD), column(Q), x1, x2)
+            return
         self._grow(float(top_l), float(top_s))
         p = self._prev
         dt0 = dq0 = 0.0
