@@ -1,11 +1,17 @@
 """Compiled one-pass reductions for the streamed summary and the load spectra (numba,
-``nogil=True``; numpy fallbacks give the same quantities when numba is missing).
+``nogil=True``, machine code cached: :mod:`grmtool.streamkernels`, imported only for
+chunks of ``COMPILED_MIN_SAMPLES`` / ``FUSED_MIN_SAMPLES`` or more, so that a short run
+imports no numba; numpy fallbacks give the same quantities when numba is missing).
 
 - :func:`block_peaks` / :func:`column_peaks`: per row of a (columns, samples) block (or
   per column of a list), the index of the largest |value| (the first, as
   :func:`numpy.argmax`) and the sum of squares (numpy's pairwise sum: a few ulps
   whatever the number of samples).
-- :func:`deposit`: the bin sums of :class:`grmtool.spectra._Ldd` in one pass.
+- :func:`peaks_of`: the same, with the bearing magnitudes √(x² + y²), in one compiled
+  pass per column (numpy's numbers to the bit; the C library's hypot, by a port of
+  glibc's algorithm where :func:`hypot_port_ok`).
+- :func:`deposit`: the bin sums of :class:`grmtool.spectra._Ldd` in one pass (the
+  spectra's whole per-part pass is :func:`grmtool.streamkernels._ldd_chunk`).
 """
 from __future__ import annotations
 
@@ -23,28 +29,11 @@ _COMPILED: dict = {}
 
 
 def _deposit_kernel():
-    """The compiled bin pass (numba, ``nogil=True``), made on first use."""
+    """The compiled bin pass (numba, ``nogil=True``; :mod:`grmtool.streamkernels`),
+    imported on first use."""
     fn = _COMPILED.get("deposit")
     if fn is None:
-        from numba import njit
-
-        @njit(cache=True, nogil=True)
-        def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):
-            # out rows: time, revolutions, load*time, speed*time, x1*time, x2*time, then
-            # revolutions * mag**p for each exponent
-            for i in range(flat.shape[0]):
-                b = flat[i]
-                t = wt[i]
-                q = wq[i]
-                m = mag[i]
-                out[0, b] += t
-                out[1, b] += q
-                out[2, b] += t * m
-                out[3, b] += t * spd[i]
-                out[4, b] += t * x1[i]
-                out[5, b] += t * x2[i]
-                for e in range(exps.shape[0]):
-                    out[6 + e, b] += q * m ** exps[e]
+        from .streamkernels import _deposit
         fn = _COMPILED["deposit"] = _deposit
     return fn
 
@@ -104,104 +93,49 @@ def _fused_kernel():
     NaN (the caller then takes the numpy path for that task)."""
     fn = _COMPILED.get("fused")
     if fn is None:
-        import math
-
-        from numba import njit
-
-        @njit(cache=True, nogil=True)
-        def _leaf(y, lo, n, buf):
-            # a block of numpy's pairwise sum (n <= 128); each square is stored before it
-            # is summed (never fused into a multiply-add)
-            for j in range(n):
-                buf[j] = y[lo + j] * y[lo + j]
-            if n < 8:
-                res = 0.0
-                for i in range(n):
-                    res += buf[i]
-                return res
-            r0, r1, r2, r3 = buf[0], buf[1], buf[2], buf[3]
-            r4, r5, r6, r7 = buf[4], buf[5], buf[6], buf[7]
-            i = 8
-            stop = n - (n % 8)
-            while i < stop:
-                r0 += buf[i]
-                r1 += buf[i + 1]
-                r2 += buf[i + 2]
-                r3 += buf[i + 3]
-                r4 += buf[i + 4]
-                r5 += buf[i + 5]
-                r6 += buf[i + 6]
-                r7 += buf[i + 7]
-                i += 8
-            res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-            while i < n:
-                res += buf[i]
-                i += 1
-            return res
-
-        @njit(cache=True, nogil=True)
-        def _pairwise(y, n, buf, st):
-            # numpy's pairwise_sum (loops_utils.h.src) of y²: halves rounded down to a
-            # multiple of 8 until a block of <= 128, without recursion (st: (3, 128) int64
-            # stack of lo, n, state; the partial sums go on ``vals``)
-            vals = np.empty(128)
-            sp = 0
-            vp = 0
-            st[0, 0], st[1, 0], st[2, 0] = 0, n, 0
-            while sp >= 0:
-                lo, m = st[0, sp], st[1, sp]
-                if m <= 128:
-                    vals[vp] = _leaf(y, lo, m, buf)
-                    vp += 1
-                    sp -= 1
-                    continue
-                n2 = m // 2
-                n2 -= n2 % 8
-                state = st[2, sp]
-                if state == 0:
-                    st[2, sp] = 1
-                    sp += 1
-                    st[0, sp], st[1, sp], st[2, sp] = lo, n2, 0
-                elif state == 1:
-                    st[2, sp] = 2
-                    sp += 1
-                    st[0, sp], st[1, sp], st[2, sp] = lo + n2, m - n2, 0
-                else:
-                    vals[vp - 2] = vals[vp - 2] + vals[vp - 1]
-                    vp -= 1
-                    sp -= 1
-            return vals[0]
-
-        @njit(cache=True, nogil=True)
-        def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H):
-            N = O.shape[1]
-            buf = np.empty(128)
-            st = np.empty((3, 128), np.int64)
-            for c in range(first, last):
-                kind, a, b = tasks[c, 0], tasks[c, 1], tasks[c, 2]
-                if kind == 1:
-                    x, z, h = O[a], O[b], H[tasks[c, 3]]
-                    for i in range(N):
-                        h[i] = math.hypot(x[i], z[i])
-                    y = h
-                else:
-                    y = O[a]
-                best = -1.0
-                k = 0
-                nan = False
-                for i in range(N):
-                    v = abs(y[i])
-                    if v > best:
-                        best = v
-                        k = i
-                    elif v != v:
-                        nan = True
-                k_out[c] = k
-                peak_out[c] = best
-                bad[c] = nan
-                sumsq_out[c] = _pairwise(y, N, buf, st)
+        from .streamkernels import _fused
         fn = _COMPILED["fused"] = _fused
     return fn
+
+
+def hypot_sample(n: int = 200_000, seed: int = 20) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs that exercise every branch of a hypot: random magnitudes over the whole
+    double range, ratios about 2^-54, equal, zero, signed zero, subnormal, huge, NaN and
+    infinite values."""
+    rng = np.random.default_rng(seed)
+    x = rng.normal(size=n) * 10.0 ** rng.uniform(-8, 8, n)
+    y = x * 10.0 ** rng.uniform(-20, 1, n) * rng.choice([-1.0, 1.0], n)
+    wide = n // 8
+    x[:wide] = np.ldexp(rng.uniform(0.5, 1, wide), rng.integers(-1074, 1024, wide))
+    y[:wide] = np.ldexp(rng.uniform(0.5, 1, wide), rng.integers(-1074, 1024, wide))
+    near = slice(wide, 2 * wide)
+    y[near] = x[near] * 2.0 ** -54 * rng.uniform(0.5, 2.0, wide)
+    special = np.array([0.0, -0.0, 1.0, -1.0, 5e-324, 2.0 ** -511, 2.0 ** 511, 1.7e308,
+                        np.inf, -np.inf, np.nan, 3.0, 4.0])
+    sx, sy = np.meshgrid(special, special)
+    x = np.concatenate([x, sx.ravel(), y[:1000]])
+    y = np.concatenate([y, sy.ravel(), y[:1000]])
+    return x, y
+
+
+def hypot_port_ok() -> bool:
+    """Whether the compiled hypot (glibc's algorithm, :mod:`grmtool.streamkernels`) gives
+    this process's C library ``hypot`` (``np.hypot``) to the bit on :func:`hypot_sample`;
+    checked once per process. If not (another C library), the C library's own is called."""
+    ok = _COMPILED.get("hypot_ok")
+    if ok is None:
+        from .streamkernels import _hypot_row
+        x, y = hypot_sample()
+        h = np.empty_like(x)
+        _hypot_row(x, y, h)
+        with np.errstate(all="ignore"):
+            ref = np.hypot(x, y)
+        ok = bool(np.array_equal(h.view(np.uint64), ref.view(np.uint64))
+                  or (np.array_equal(np.isnan(h), np.isnan(ref))
+                      and np.array_equal(h[~np.isnan(h)].view(np.uint64),
+                                         ref[~np.isnan(ref)].view(np.uint64))))
+        _COMPILED["hypot_ok"] = ok
+    return ok
 
 
 def _row_of(a, base) -> int:
@@ -221,7 +155,8 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
     """(index of the first largest |value|, that |value|, Σ value², hypot columns) of each
     spec: ``(y,)`` a column, ``(x, y)`` the column √(x² + y²). Columns that are rows of
     one (K, N) array (the generated kernel's outputs) of a long chunk take one compiled
-    pass per thread (the specs split between the threads); the others numpy's. Both give
+    pass per thread (the specs split between the threads), other long contiguous columns
+    the same pass one by one; the others numpy's. Both give
     the same numbers to the bit (numpy's pairwise sum, the C library's hypot;
     tests/unit/test_streamstats.py). The hypot columns are returned ({spec index: array};
     in rows of ``hypot_out``, (number of hypot specs, N), when given and used)."""
@@ -257,6 +192,7 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
         ss = np.empty(len(t))
         bad = np.zeros(len(t), np.bool_)
         kernel = _fused_kernel()
+        port = hypot_port_ok()
         from .parallel import _pool, split, threads
         n = max(1, min(n_threads or threads(), len(t)))
         # the threads' shares balanced by cost (a hypot column ~ 4 plain ones)
@@ -266,10 +202,10 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
         fused = [fused[i] for i in order]
         parts = _balanced(cost, n)
         if len(parts) == 1:
-            kernel(base, t, 0, len(t), kk, pp, ss, bad, H)
+            kernel(base, t, 0, len(t), kk, pp, ss, bad, H, port)
         else:
             list(_pool(len(parts)).map(
-                lambda sl: kernel(base, t, sl.start, sl.stop, kk, pp, ss, bad, H), parts))
+                lambda sl: kernel(base, t, sl.start, sl.stop, kk, pp, ss, bad, H, port), parts))
         for j, c in enumerate(fused):
             if t[j, 0] == HYPOT:
                 made[c] = H[t[j, 3]]
@@ -277,6 +213,23 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
                 rest.append(c)             # a NaN: numpy's answer, whatever it is
             else:
                 k[c], peak[c], sumsq[c] = kk[j], pp[j], ss[j]
+    # plain columns of their own (a product such as the motor power), long and
+    # contiguous: the same compiled pass, one column at a time
+    loose = [c for c in rest if len(specs[c]) == 1 and _long_contiguous(specs[c][0])]
+    if loose:
+        kernel = _fused_kernel()
+        one = np.zeros((1, 4), np.int64)
+        kk, pp, ss = np.empty(1, np.int64), np.empty(1), np.empty(1)
+        bad = np.zeros(1, np.bool_)
+        H = np.empty((1, 1))
+        rest = [c for c in rest if c not in loose]
+        for c in loose:
+            y = specs[c][0]
+            kernel(y.reshape(1, -1), one, 0, 1, kk, pp, ss, bad, H, False)
+            if bad[0]:
+                rest.append(c)
+            else:
+                k[c], peak[c], sumsq[c] = kk[0], pp[0], ss[0]
     for c in rest:
         spec = specs[c]
         if len(spec) == 1:
@@ -288,6 +241,12 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
         k[c], sumsq[c] = _peak_and_sumsq(y)
         peak[c] = abs(float(y[k[c]]))
     return k, peak, sumsq, made
+
+
+def _long_contiguous(y) -> bool:
+    return (HAVE_NUMBA and isinstance(y, np.ndarray) and y.ndim == 1
+            and y.dtype == np.float64 and y.flags.c_contiguous
+            and y.shape[0] >= FUSED_MIN_SAMPLES)
 
 
 def _balanced(cost: np.ndarray, n: int) -> list[slice]:

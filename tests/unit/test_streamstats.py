@@ -70,3 +70,54 @@ def test_short_or_loose_columns_take_numpy():
     kn, pn, sn, cols = _numpy(specs)
     assert k.tolist() == kn.tolist()
     assert np.array_equal(peak, pn) and np.array_equal(sumsq, sn)
+
+
+def test_compiled_hypot_is_the_c_librarys_to_the_bit():
+    """The compiled hypot (glibc's algorithm) against np.hypot (the C library's): every
+    branch (hypot_sample) and another random draw, bit for bit, NaN where NaN; on a C
+    library it does not reproduce, hypot_port_ok is False and the C library's is used."""
+    from grmtool.streamkernels import _hypot_row
+    if not ss.hypot_port_ok():
+        pytest.skip("this C library's hypot is not glibc's algorithm: the C library's is used")
+    for seed in (20, 21):
+        x, y = ss.hypot_sample(seed=seed)
+        h = np.empty_like(x)
+        _hypot_row(x, y, h)
+        with np.errstate(all="ignore"):
+            ref = np.hypot(x, y)
+        assert np.array_equal(np.isnan(h), np.isnan(ref))
+        keep = ~np.isnan(ref)
+        assert np.array_equal(h[keep].view(np.uint64), ref[keep].view(np.uint64))
+    # and the rows of a block, as the summary pass takes them
+    rng = np.random.default_rng(7)
+    O = rng.normal(size=(2, ss.FUSED_MIN_SAMPLES)) * 1e3
+    O[1, :500] = 0.0
+    *_, made = ss.peaks_of([(O[0], O[1])])
+    assert np.array_equal(made[0].view(np.uint64), np.hypot(O[0], O[1]).view(np.uint64))
+
+
+def test_long_columns_of_their_own_take_the_compiled_pass():
+    """A long contiguous column that is no row of the block (the motor power, a product)
+    takes the compiled pass too, with numpy's numbers; a NaN in it gives numpy's."""
+    N = ss.FUSED_MIN_SAMPLES + 3
+    rng = np.random.default_rng(8)
+    O = rng.normal(size=(2, N))
+    own = rng.normal(size=N) * 50.0
+    own[17] = own[40_000] = -400.0
+    with_nan = rng.normal(size=N)
+    with_nan[5] = np.nan
+    specs = [(O[0],), (own,), (O[1],), (with_nan,)]
+    calls = []
+    real = ss._fused_kernel
+    ss._fused_kernel, orig = (lambda: calls.append(1) or real()), ss._fused_kernel
+    try:
+        k, peak, sumsq, _ = ss.peaks_of(specs)
+        k2, peak2, sumsq2, _ = ss.peaks_of([(own,)])     # no block at all
+    finally:
+        ss._fused_kernel = orig
+    assert len(calls) >= 2
+    kn, pn, sn, _ = _numpy(specs)
+    assert k.tolist() == kn.tolist() and k[1] == 17
+    np.testing.assert_array_equal(peak, pn)
+    np.testing.assert_array_equal(sumsq, sn)
+    assert (k2[0], peak2[0], sumsq2[0]) == (kn[1], pn[1], sn[1])
