@@ -12,6 +12,8 @@ bit, for any number of threads (tests/unit/test_parallel.py).
 - A call of fewer than ``MIN_PART`` samples per thread runs on one thread.
 - Only the generated kernel runs in threads; the generic kernel (short runs, sweeps) and
   the fallback for angles beyond the generated kernel's trigonometry range run on one.
+  The threaded run itself is :func:`grmtool.analysis.engine.run_compiled_threads`: this
+  module knows threads and buffers, not engines (it imports nothing of the analysis).
 """
 from __future__ import annotations
 
@@ -101,49 +103,6 @@ class BufferRing:
         if b["_O"].shape[1] != N:
             b = self.buffers[k] = generated.new_outputs(mech, N)
         return b
-
-
-def run_compiled_threads(mech, theta, theta_d, theta_dd, load_force=None, load_moment=None,
-                         engine="auto", stop: int = 3, n_threads: int | None = None,
-                         buffers: BufferRing | None = None) -> dict:
-    """:func:`grmtool.analysis.run_compiled` with the generated kernel in threads (and its
-    outputs in a buffer of ``buffers`` when given)."""
-    from .analysis import compiled_kernel, run_compiled
-    n = n_threads or threads()
-    N = len(theta)
-    has_lf, has_lm = load_force is not None, load_moment is not None
-    generated_kernel = compiled_kernel(mech, N, has_lf, has_lm, engine) == "generated"
-    if buffers is not None and generated_kernel and stop == 3 and N >= 2 * MIN_PART:
-        n = max(n, 1)
-    elif (n <= 1 or N < 2 * MIN_PART or stop != 3 or not generated_kernel):
-        return run_compiled(mech, theta, theta_d, theta_dd, load_force, load_moment, engine,
-                            stop=stop)
-    from .dynamics import generated
-    kernel = generated._load(generated._source(mech, has_lf, has_lm, stop))
-    out = buffers.get(mech, N) if buffers is not None else generated.new_outputs(mech, N)
-    O = out["_O"]
-    th = np.ascontiguousarray(theta, dtype=np.float64)
-    thd = np.ascontiguousarray(theta_d, dtype=np.float64)
-    thdd = np.ascontiguousarray(theta_dd, dtype=np.float64)
-    dummy = np.zeros((1, 3))
-    lf = np.ascontiguousarray(load_force, dtype=np.float64) if has_lf else dummy
-    lm = np.ascontiguousarray(load_moment, dtype=np.float64) if has_lm else dummy
-
-    def args(sl):
-        return (th[sl], thd[sl], thdd[sl], lf[sl] if has_lf else lf, lm[sl] if has_lm else lm,
-                O[:, sl])
-    # the first call compiles (or loads) the kernel for column slices of O, announced and
-    # under the kernel cache's lock: here, on one sample, before the threads start
-    over = kernel(*args(slice(0, 1)))
-    over += sum(run_split(lambda sl: kernel(*args(sl)), N, n))
-    if over:        # an angle beyond the generated kernel's range of sine and cosine
-        from .analysis import _generic_worth_it
-        from .dynamics.fast import two_step_fast
-        if engine == "auto" and not _generic_worth_it(N):
-            return None                  # "auto": the reference takes these samples
-        return two_step_fast(mech, theta, theta_d, theta_dd, load_force, load_moment,
-                             stop=stop)
-    return out
 
 
 def prefetch(iterator):

@@ -35,7 +35,7 @@ TABLES = {
 SUMMARY_GROUPS = {"actuators": "actuators", "gears": "gears", "bearings": "bearings"}
 PLOT_POINTS = 20_000
 #: chunks the spectra thread may hold besides the one being added (bounded memory; the
-#: buffer ring of grmtool.analysis.analyze_file is sized from it)
+#: pipeline's buffer ring is sized from it: AnalysisSink.holds_chunks)
 SPECTRA_QUEUE = 2
 
 
@@ -181,7 +181,13 @@ class AnalysisSink:
     with AnalysisSink(out, fmt="csv", plots=True, force=False) as sink:
         for chunk in ...: sink.add(chunk)
         sink.finish(extra_summary)
+
+    A sink of the analysis pipeline (:mod:`grmtool.analysis.pipeline`): it copies what
+    it keeps of a chunk, and its spectra thread reads at most ``holds_chunks`` chunks
+    after :meth:`add` returned, so the pipeline may reuse its output buffers.
     """
+
+    holds_chunks = SPECTRA_QUEUE
 
     def __init__(self, target: Path, *, fmt: str = "csv", plots: bool = True,
                  force: bool = False, stage: bool = True, tables: TableOptions | None = None,
@@ -356,8 +362,9 @@ class AnalysisSink:
             self._spectra_pool.shutdown()
             self._spectra_pool = None
 
-    def finish(self, extra: dict | None = None) -> dict:
-        """Write summary.json (and the plots); returns the summary."""
+    def finish(self, extra: dict | None = None, before_write=None) -> dict:
+        """Write summary.json (and the plots); returns the summary. ``before_write(summary)``
+        is called just before summary.json is written (e.g. to complete a profile)."""
         self._spectra_wait()
         r = self._first
         if r is None:
@@ -400,6 +407,8 @@ class AnalysisSink:
         for w in self._writers.values():
             w.close()
         self._writers = {}
+        if before_write is not None:
+            before_write(out)
         (self.folder / MARKER).write_text(json.dumps(out, indent=2))
         self.summary = out
         return out

@@ -115,22 +115,11 @@ def _mixture_report(mech, spec, lines, mechanism, path, target, inputs, plots, f
 def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None,
              notes: list | None = None, engine: str = "auto"):
     """The two-step analysis of a whole trajectory file (CSV or Parquet), read and solved
-    chunk by chunk and joined (the sizing needs every sample at once)."""
-    from ..analysis import inverse_dynamics
-    from ..results import concatenate
-    from ..trajectory.stream import iter_trajectory
-    parts = []
-    done = 0
-    for traj in iter_trajectory(trajectory, mech.primary_joint_names, angle_unit=angle_unit,
-                                space=space, actuator_names=mech.actuator_names,
-                                structure_matrix=mech.A):
-        parts.append(inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
-                                      load_force=traj.load_force, load_moment=traj.load_moment,
-                                      rates_derived=traj.rates_derived, engine=engine,
-                                      run_samples=done + traj.t.shape[0]))
-        done += parts[-1].samples
-        if progress is not None:
-            progress(done)
-        if notes is not None and traj.warnings:      # the last chunk holds the file's
-            notes[:] = list(traj.warnings)
-    return concatenate(parts)
+    chunk by chunk by the analysis pipeline and joined (the sizing needs every sample at
+    once)."""
+    from ..analysis.pipeline import collect, file_chunks
+    res, run = collect(mech, file_chunks(mech, trajectory, angle_unit=angle_unit, space=space),
+                       engine=engine, progress=progress)
+    if notes is not None and run.warnings:      # the last chunk holds the file's
+        notes[:] = list(run.warnings)
+    return res

@@ -6,7 +6,8 @@ import pytest
 
 from grmtool import load_mechanism
 from grmtool.analysis import inverse_dynamics
-from grmtool.parallel import run_compiled_threads, set_threads, split, threads
+from grmtool.analysis.engine import run_compiled_threads
+from grmtool.parallel import set_threads, split, threads
 from grmtool.results import output_arrays
 
 from pathlib import Path

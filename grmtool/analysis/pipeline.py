@@ -1,0 +1,174 @@
+"""The one chunked pipeline of every analysis: a source of trajectory chunks, one driver
+that runs each chunk through the chosen engine into one
+:class:`~grmtool.results.Results` (:func:`grmtool.analysis.solve.inverse_dynamics`,
+which builds it by :func:`~grmtool.analysis.solve.build_results`), and a list of sinks
+that each chunk's Results are handed to, in order.
+
+    source (chunks)  ->  drive(): engine -> Results  ->  sinks (add each chunk)
+
+Sources (iterators of :class:`~grmtool.trajectory.Trajectory` chunks):
+:func:`array_chunks` (a trajectory in memory), :func:`file_chunks` (a CSV or Parquet
+file, read chunk by chunk: :func:`grmtool.trajectory.stream.iter_trajectory`). A mixture
+of motions (:mod:`grmtool.mixture`) is one run of the pipeline per motion.
+
+Sinks (anything with ``add(results)``): :class:`grmtool.sink.AnalysisSink` (the tables,
+the summary's peaks and RMS, the load spectra and the plots of an analysis folder) and
+:class:`Collector` (the chunks joined, for the Python API, ``report``'s sizing and the
+sweep's metrics). A sink's ``holds_chunks`` says how many chunks it may still read after
+``add`` returned (None: it keeps them all); when every sink holds a bounded number, the
+driver reuses its output buffers from chunk to chunk (:class:`grmtool.parallel.BufferRing`:
+memory already mapped instead of new pages for every chunk).
+
+Used by :func:`grmtool.analysis.analyze` (in memory), :func:`grmtool.analysis.analyze_file`
+(``grmtool analyze``; mixtures: :func:`grmtool.mixture.analyze_mixture`),
+:func:`grmtool.sizing.run.run_report` (``grmtool report``) and the sweep
+(:func:`grmtool.sweep.run.evaluate_variant`, through ``analyze``).
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model.mechanism import Mechanism
+from ..parallel import BufferRing, prefetch, threads
+from ..results import Results, concatenate, disagreement
+from ..trajectory.trajectory import Trajectory
+from .engine import check_engine, pick_engine, run_compiled
+from .profile import add_chunk_profile, new_profile
+from .solve import inverse_dynamics
+
+CHUNK_SAMPLES = 100_000
+
+
+# ------------------------------------------------------------------ sources
+def array_chunks(traj: Trajectory, chunk: int = CHUNK_SAMPLES) -> Iterator[Trajectory]:
+    """The chunks of a trajectory in memory: views of at most ``chunk`` samples."""
+    N = traj.t.shape[0]
+    for start in range(0, N, chunk):
+        sl = slice(start, min(N, start + chunk))
+        yield Trajectory(t=traj.t[sl], theta=traj.theta[sl], theta_d=traj.theta_d[sl],
+                         theta_dd=traj.theta_dd[sl],
+                         load_force=None if traj.load_force is None else traj.load_force[sl],
+                         load_moment=None if traj.load_moment is None else traj.load_moment[sl],
+                         rates_derived=traj.rates_derived, source=traj.source)
+
+
+def file_chunks(mech: Mechanism, path, *, fmt: str | None = None, angle_unit: str = "rad",
+                space: str = "joints", chunk_rows: int | None = None) -> Iterator[Trajectory]:
+    """The chunks of a trajectory file (CSV or Parquet) for ``mech``'s joints (or, with
+    ``space="actuators"``, its actuators); the last chunk holds the file's warnings."""
+    from ..trajectory.stream import CHUNK_ROWS, iter_trajectory
+    return iter_trajectory(path, mech.primary_joint_names, fmt=fmt, angle_unit=angle_unit,
+                           space=space, actuator_names=mech.actuator_names,
+                           structure_matrix=mech.A, chunk_rows=chunk_rows or CHUNK_ROWS)
+
+
+# ------------------------------------------------------------------ sinks
+class Collector:
+    """A sink that keeps every chunk; :meth:`result` joins them into one Results."""
+
+    holds_chunks = None              # all of them: no buffer reuse
+
+    def __init__(self):
+        self.parts: list[Results] = []
+
+    def add(self, r: Results) -> None:
+        self.parts.append(r)
+
+    def result(self) -> Results:
+        return concatenate(self.parts)
+
+
+def _buffer_ring(sinks: Sequence) -> BufferRing | None:
+    """Reused output buffers when every sink holds a bounded number of chunks."""
+    holds = [getattr(s, "holds_chunks", None) for s in sinks]
+    if not holds or any(h is None for h in holds):
+        return None
+    return BufferRing(max(holds) + 2)
+
+
+# ------------------------------------------------------------------ the driver
+@dataclass
+class Run:
+    """What a run of the pipeline reports besides what its sinks hold."""
+    samples: int = 0
+    warnings: tuple[str, ...] = ()      # the trajectory's (a file's last chunk holds them)
+    profile: dict[str, float] = field(default_factory=new_profile)
+    disagreement: dict[str, float] | None = None     # with verify: the worst of each
+
+
+def drive(mech: Mechanism, chunks: Iterable[Trajectory], sinks: Sequence, *,
+          method: str = "two-step", engine: str = "auto", expected_samples: int = 0,
+          progress: Callable[[int], None] | None = None, warm: bool = False,
+          profile: bool = False, verify: bool = False, overlap: bool = False) -> Run:
+    """Run every chunk through the engine and hand its Results to each sink in turn.
+
+    ``engine`` "auto" decides by ``expected_samples`` and the samples done so far
+    (:func:`~grmtool.analysis.engine.pick_engine`). ``progress(done)`` after each chunk.
+    ``warm``: compile (or load) a compiled kernel on one sample before the first chunk,
+    a stage of its own in the profile. ``profile``: time each stage (load, compile/cache
+    load, kinematics, step 1, step 2, write = the sinks). ``verify``: the other method
+    runs on every chunk too and the largest relative disagreements are recorded.
+    ``overlap``: read the next chunk in a background thread while this one is analysed
+    (when there are threads to spare).
+    """
+    check_engine(method, engine)
+    other = "simultaneous" if method == "two-step" else "two-step"
+    run = Run(disagreement={} if verify else None)
+    prof = run.profile
+    ring = _buffer_ring(sinks)
+    it = iter(chunks)
+    if overlap and threads() > 1:
+        it = prefetch(it)
+    warmed = not warm
+    while True:
+        tic = time.perf_counter()
+        traj = next(it, None)
+        prof["load"] += time.perf_counter() - tic
+        if traj is None:
+            break
+        run.warnings = traj.warnings or run.warnings     # the last chunk: the whole file's
+        n = traj.t.shape[0]
+        run_samples = max(expected_samples, run.samples + n)
+        lf, lm = traj.load_force, traj.load_moment
+        chosen = pick_engine(mech, run_samples, lf is not None, lm is not None, engine, method)
+        if chosen != "numpy" and not warmed:
+            # compile (announced) or load the kernel on one sample: its own stage
+            tic = time.perf_counter()
+            run_compiled(mech, traj.theta[:1], traj.theta_d[:1], traj.theta_dd[:1],
+                         None if lf is None else lf[:1], None if lm is None else lm[:1],
+                         engine="auto" if engine == "auto" else chosen)
+            prof["compile/cache load"] += time.perf_counter() - tic
+            warmed = True
+        tic = time.perf_counter()
+        r = inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
+                             load_force=lf, load_moment=lm, method=method,
+                             rates_derived=traj.rates_derived, engine=engine,
+                             run_samples=run_samples, buffers=ring)
+        elapsed = time.perf_counter() - tic
+        if profile:
+            add_chunk_profile(prof, mech, traj, r, elapsed, method, chosen)
+        if verify:
+            r2 = inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
+                                  load_force=lf, load_moment=lm, method=other)
+            worst = run.disagreement
+            for k, v in disagreement(r, r2).items():
+                worst[k] = max(worst.get(k, 0.0), v)
+        tic = time.perf_counter()
+        for sink in sinks:
+            sink.add(r)
+        prof["write"] += time.perf_counter() - tic
+        run.samples += r.samples
+        if progress is not None:
+            progress(run.samples)
+    return run
+
+
+def collect(mech: Mechanism, chunks: Iterable[Trajectory], **options) -> tuple[Results, Run]:
+    """The chunks' Results joined (every sample in memory) and the run's report."""
+    sink = Collector()
+    run = drive(mech, chunks, [sink], **options)
+    return sink.result(), run
