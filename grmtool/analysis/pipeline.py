@@ -30,7 +30,6 @@ import time
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
-import numpy as np
 
 from ..model.mechanism import Mechanism
 from ..parallel import BufferRing, prefetch, threads

@@ -66,24 +66,10 @@ class MixtureInput:
 
 def read_whole_trajectory(path, mech: Mechanism, angle_unit: str = "rad",
                           space: str = "joints") -> Trajectory:
-    """A trajectory file (CSV or Parquet) read whole."""
-    from ..trajectory.stream import iter_trajectory
-    parts = list(iter_trajectory(path, mech.primary_joint_names, angle_unit=angle_unit,
-                                 space=space, actuator_names=mech.actuator_names,
-                                 structure_matrix=mech.A))
-    if len(parts) == 1:
-        return parts[0]
-
-    def cat(name):
-        arrays = [getattr(p, name) for p in parts]
-        return None if arrays[0] is None else np.concatenate(arrays)
-    last = parts[-1]
-    return Trajectory(t=cat("t"), theta=cat("theta"), theta_d=cat("theta_d"),
-                      theta_dd=cat("theta_dd"), load_force=cat("load_force"),
-                      load_moment=cat("load_moment"),
-                      rates_derived=any(p.rates_derived for p in parts), source=last.source,
-                      derived=tuple(dict.fromkeys(d for p in parts for d in p.derived)),
-                      warnings=last.warnings)
+    """A trajectory file (CSV or Parquet) read whole (its chunks joined)."""
+    from ..trajectory.stream import read_trajectory
+    return read_trajectory(path, mech.primary_joint_names, angle_unit=angle_unit, space=space,
+                           actuator_names=mech.actuator_names, structure_matrix=mech.A)
 
 
 def _read_mixture_input(path: Path, mech: Mechanism) -> MixtureInput:

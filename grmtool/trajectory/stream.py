@@ -1,34 +1,40 @@
-"""Reading a trajectory in chunks, for long duty cycles with bounded memory.
+"""Reading a trajectory file in chunks (bounded memory), and whole.
 
 :func:`iter_trajectory` yields :class:`Trajectory` chunks of at most ``chunk_rows``
-samples from a CSV file (same rules and messages as :func:`read_trajectory_csv`) or a
+samples from a CSV file (the rules and messages of :mod:`grmtool.trajectory.csvio`) or a
 Parquet file (columns named as in the CSV; needs pyarrow). Missing rates are derived by
-the same not-a-knot cubic spline on overlapping windows: each chunk is splined together
+the not-a-knot cubic spline on overlapping windows: each chunk is splined together
 with ``HALO`` samples on either side, and since the influence of a spline's end
 conditions decays by a factor of about 2 - √3 ≈ 0.27 per sample, the rates equal those of
-one global spline to round-off (0.27⁶⁴ ≈ 1e-37).
+one global spline to round-off (0.27⁶⁴ ≈ 1e-37). :func:`read_trajectory` is the chunks
+joined: the one reader of a whole file (:func:`~grmtool.trajectory.csvio.read_trajectory_csv`
+is it, for a CSV file, in one chunk: one global spline).
+
+The pieces: :mod:`~grmtool.trajectory.columns` (header, units, column groups),
+:mod:`~grmtool.trajectory.csvtext` (the text of a CSV file, chunk by chunk),
+:mod:`~grmtool.trajectory.values` (finite, in range, t increasing; degrees).
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Iterator, Sequence
-from pathlib import Path
 
 import numpy as np
 
 from grmtool.errors import TrajectoryError
-from grmtool.trajectory.csvio import (LOAD_COLUMNS, MAX_VALUE, ANGLE_UNITS, check_derived, load_arrays,
-                                      check_names, is_blank, parse_header, parse_numbers,
-                                      too_large, DegreeCheck, apply_column_units)
+from grmtool.trajectory.columns import (ANGLE_UNITS, apply_column_units, check_names,
+                                        load_arrays, parse_header)
+from grmtool.trajectory.csvtext import MAX_LINE_CHARS, csv_tables
 from grmtool.trajectory.trajectory import MIN_SPLINE_SAMPLES, Trajectory, fill_rates
+from grmtool.trajectory.values import DegreeCheck, check_derived, check_table
 
 HALO = 64
 CHUNK_ROWS = 200_000
-#: Longest line of a CSV trajectory: a row of 3n + 7 numbers is a few hundred characters;
-#: a far longer line is not a trajectory row (and parsing it would take seconds and GBs).
-MAX_LINE_CHARS = 100_000
+SPACES = ("joints", "actuators")
 
-__all__ = ["iter_trajectory", "trajectory_format", "CHUNK_ROWS", "HALO"]
+__all__ = ["iter_trajectory", "read_trajectory", "trajectory_format", "CHUNK_ROWS", "HALO",
+           "MAX_LINE_CHARS"]
 
 
 def trajectory_format(path: str | os.PathLike[str], fmt: str | None = None) -> str:
@@ -40,95 +46,7 @@ def trajectory_format(path: str | os.PathLike[str], fmt: str | None = None) -> s
     return "parquet" if str(path).lower().endswith((".parquet", ".pq")) else "csv"
 
 
-# ------------------------------------------------------------------ raw tables
-def _csv_tables(path, file: str, valid, required, space, joint_names, actuator_names,
-                chunk_rows: int, units: dict | None = None) -> Iterator[tuple[list[str], int, np.ndarray]]:
-    """Yield (column names, first line number, (rows, k) table) chunks of a CSV file."""
-    try:
-        with open(path, "rb") as fb:
-            bom = fb.read(2)
-    except OSError as exc:
-        raise TrajectoryError(f"cannot read the trajectory file: {exc.strerror or exc}",
-                              file=file) from None
-    encoding = "utf-16" if bom in (b"\xff\xfe", b"\xfe\xff") else "utf-8-sig"
-    try:
-        fh = open(path, encoding=encoding, newline=None)
-    except OSError as exc:
-        raise TrajectoryError(f"cannot read the trajectory file: {exc.strerror or exc}",
-                              file=file) from None
-    with fh:
-        lineno = 0
-        header = None
-        try:
-            for raw in fh:
-                lineno += 1
-                if raw.strip():
-                    header = raw.rstrip("\n")
-                    break
-        except UnicodeDecodeError as exc:
-            raise _not_utf8(path, file, exc) from None
-        if header is None:
-            raise TrajectoryError(f"the file is empty; it needs a header ({','.join(required)})"
-                                  " and at least one row", file=file, line=1)
-        if len(header) > MAX_LINE_CHARS:
-            raise _long_line(len(header), file, lineno)
-        names = parse_header(header, lineno, file, valid, required, space, joint_names,
-                              actuator_names, units)
-        block: list[str] = []
-        first = lineno + 1
-        blank_at = None
-        any_rows = False
-        try:
-            for raw in fh:
-                lineno += 1
-                line = raw.rstrip("\n")
-                if len(line) > MAX_LINE_CHARS:
-                    raise _long_line(len(line), file, lineno)
-                if is_blank(line):
-                    if blank_at is None:
-                        blank_at = lineno
-                    continue
-                if blank_at is not None:
-                    raise TrajectoryError("blank line between data rows; delete it", file=file,
-                                          line=blank_at)
-                block.append(line)
-                if len(block) >= chunk_rows:
-                    yield names, first, parse_numbers(block, first, names, file)
-                    any_rows = True
-                    first = lineno + 1
-                    block = []
-        except UnicodeDecodeError as exc:
-            raise _not_utf8(path, file, exc) from None
-        if block:
-            yield names, first, parse_numbers(block, first, names, file)
-            any_rows = True
-        if not any_rows:
-            raise TrajectoryError("the file has a header but no data rows", file=file,
-                                  line=(blank_at or lineno + 1))
-
-
-def _not_utf8(path, file: str, exc: UnicodeDecodeError) -> TrajectoryError:
-    """The error for a file that is not UTF-8, at the line of its first bad byte (text
-    mode decodes ahead of the lines read, so the line is found again, byte-wise)."""
-    if exc.encoding.replace("-", "").lower().startswith("utf16"):
-        return TrajectoryError(f"is not valid UTF-16 text ({exc.reason})", file=file)
-    with open(path, "rb") as fb:
-        for lineno, raw in enumerate(fb, 1):
-            try:
-                raw.decode("utf-8")
-            except UnicodeDecodeError as bad:
-                return TrajectoryError(f"is not UTF-8 text (byte 0x{raw[bad.start]:02x}); save"
-                                       " it as UTF-8 CSV", file=file, line=lineno)
-    return TrajectoryError(f"is not UTF-8 text ({exc.reason}); save it as UTF-8 CSV", file=file)
-
-
-def _long_line(length: int, file: str, lineno: int) -> TrajectoryError:
-    return TrajectoryError(f"the line is {length} characters long, more than the"
-                           f" {MAX_LINE_CHARS} of any trajectory row; is this a CSV file"
-                           " with one row per line?", file=file, line=lineno)
-
-
-def _parquet_tables(path, file: str, valid, required, space, joint_names, actuator_names,
+def parquet_tables(path, file: str, valid, required, space, joint_names, actuator_names,
                     chunk_rows: int, units: dict | None = None):
     try:
         import pyarrow.parquet as pq
@@ -150,7 +68,8 @@ def _parquet_tables(path, file: str, valid, required, space, joint_names, actuat
             raise TrajectoryError(f"the column holds {field.type} values, not numbers; store"
                                   " it as float64", file=file, key=name)
     row = 0
-    for batch in pf.iter_batches(batch_size=chunk_rows, columns=names):
+    for batch in pf.iter_batches(batch_size=chunk_rows or max(1, pf.metadata.num_rows),
+                                 columns=names):
         table = np.empty((batch.num_rows, len(names)))
         for i, name in enumerate(names):
             column = batch.column(i)
@@ -163,32 +82,6 @@ def _parquet_tables(path, file: str, valid, required, space, joint_names, actuat
         row += batch.num_rows
     if row == 0:
         raise TrajectoryError("the file has no rows", file=file)
-
-
-# ------------------------------------------------------------------ chunks
-def _check_table(table, names, first_line, file, t_prev, parquet: bool):
-    bad = ~np.isfinite(table)
-    where = (lambda r: None) if parquet else (lambda r: first_line + r)
-    row_word = (lambda r: f" (row {first_line + r})") if parquet else (lambda r: "")
-    if bad.any():
-        r, c = np.unravel_index(int(np.argmax(bad)), bad.shape)
-        raise TrajectoryError(f"{float(table[r, c])!r} is not a finite number{row_word(int(r))}",
-                              file=file, key=names[c], line=where(int(r)))
-    big = np.abs(table) > MAX_VALUE
-    if big.any():
-        r, c = np.unravel_index(int(np.argmax(big)), big.shape)
-        raise TrajectoryError(too_large(float(table[r, c])) + row_word(int(r)), file=file,
-                              key=names[c], line=where(int(r)))
-    t = table[:, names.index("t")]
-    full = t if t_prev is None else np.concatenate([[t_prev], t])
-    steps = np.diff(full) <= 0.0
-    if steps.any():
-        i = int(np.argmax(steps)) + 1
-        r = i - (0 if t_prev is None else 1)
-        what = "repeats" if full[i] == full[i - 1] else "is not greater than"
-        raise TrajectoryError(f"t = {float(full[i])!r} {what} the previous t = "
-                              f"{float(full[i - 1])!r}{row_word(r)}; t must be strictly increasing",
-                              file=file, key="t", line=where(r))
 
 
 def _split(table, names, coords, scale):
@@ -216,39 +109,57 @@ def _split(table, names, coords, scale):
     return table[:, col["t"]].copy(), pos, vel, acc, has_vel, has_acc, loads, missing
 
 
+def coordinates(joint_names: Sequence[str], angle_unit: str, space: str,
+                actuator_names: Sequence[str] | None, structure_matrix, file: str):
+    """The coordinates the angle columns are named after, what they are ("joint" or
+    "actuator") and A^T (actuator space, Theta = A^-T Q) or None; checks the arguments
+    (ValueError: a programming error; TrajectoryError: a user's choice)."""
+    joint_names = list(joint_names)
+    n = len(joint_names)
+    if n < 1:
+        raise ValueError("joint_names must name at least one primary joint")
+    if angle_unit not in ANGLE_UNITS:
+        raise TrajectoryError(f"unknown angle unit '{angle_unit}'; use 'rad' or 'deg'",
+                              file=file, key="angle_unit")
+    if space not in SPACES:
+        raise TrajectoryError(f"unknown trajectory space '{space}'; use 'joints' or"
+                              " 'actuators'", file=file, key="space")
+    if space == "joints":
+        return joint_names, "joint", None
+    if actuator_names is None or structure_matrix is None:
+        raise ValueError("space='actuators' needs actuator_names and structure_matrix")
+    coords = list(actuator_names)
+    a_matrix = np.asarray(structure_matrix, dtype=np.float64)
+    if len(coords) != n or a_matrix.shape != (n, n):
+        raise ValueError(f"need {n} actuator names and an ({n}, {n}) structure matrix, got "
+                         f"{len(coords)} and {a_matrix.shape}")
+    cond = np.linalg.cond(a_matrix)
+    if not np.isfinite(cond) or cond > 1e12:
+        raise TrajectoryError(f"the structure matrix is singular (condition number"
+                              f" {cond:.3g}); actuated joint angles cannot be converted",
+                              file=file, key="space")
+    return coords, "actuator", a_matrix.T
+
+
 def iter_trajectory(path: str | os.PathLike[str], joint_names: Sequence[str], *,
                     fmt: str | None = None, angle_unit: str = "rad", space: str = "joints",
                     actuator_names: Sequence[str] | None = None,
                     structure_matrix: np.ndarray | None = None,
-                    chunk_rows: int = CHUNK_ROWS) -> Iterator[Trajectory]:
-    """Yield the trajectory in chunks (each a :class:`Trajectory`, rad, SI). The chunks
-    concatenate to what :func:`read_trajectory_csv` returns for the whole file."""
+                    chunk_rows: int | None = CHUNK_ROWS) -> Iterator[Trajectory]:
+    """Yield the trajectory in chunks (each a :class:`Trajectory`, rad, SI) of at most
+    ``chunk_rows`` rows (None: the whole file in one chunk); the last chunk holds the
+    warnings of the whole file. :func:`read_trajectory` joins them."""
     file = str(path)
     joint_names = list(joint_names)
-    if angle_unit not in ANGLE_UNITS:
-        raise TrajectoryError(f"unknown angle unit '{angle_unit}'; use 'rad' or 'deg'",
-                              file=file, key="angle_unit")
-    a_t = None
-    if space == "actuators":
-        coords, what = list(actuator_names), "actuator"
-        a_t = np.asarray(structure_matrix, dtype=np.float64).T
-        cond = np.linalg.cond(a_t)
-        if not np.isfinite(cond) or cond > 1e12:
-            raise TrajectoryError(f"the structure matrix is singular (condition number"
-                                  f" {cond:.3g}); actuated joint angles cannot be converted",
-                                  file=file, key="space")
-    elif space == "joints":
-        coords, what = joint_names, "joint"
-    else:
-        raise TrajectoryError(f"unknown trajectory space '{space}'; use 'joints' or"
-                              " 'actuators'", file=file, key="space")
+    coords, what, a_t = coordinates(joint_names, angle_unit, space, actuator_names,
+                                    structure_matrix, file)
     valid = check_names(coords, what, file)
     required = ["t", *coords]
     kind = trajectory_format(path, fmt)
     units: dict[str, str] = {}
-    source = (_parquet_tables if kind == "parquet" else _csv_tables)(
-        path, file, valid, required, space, joint_names, actuator_names, max(chunk_rows, HALO),
-        units)
+    rows = None if chunk_rows is None else max(chunk_rows, HALO)
+    source = (parquet_tables if kind == "parquet" else csv_tables)(
+        path, file, valid, required, space, joint_names, actuator_names, rows, units)
     scale = 1.0       # each angle column is converted by apply_column_units
     check = None
 
@@ -259,7 +170,7 @@ def iter_trajectory(path: str | os.PathLike[str], joint_names: Sequence[str], *,
     pending = None        # the chunk waiting for its right-hand halo
     tail = None           # (t, pos, vel) of the last HALO rows before ``pending``
     for names, first, table in source:
-        _check_table(table, names, first, file, t_prev, kind == "parquet")
+        check_table(table, names, first, file, t_prev, kind == "parquet")
         t_prev = float(table[-1, names.index("t")])
         if check is None:          # the header is read: the declared units are known
             check = DegreeCheck(coords, units, angle_unit, space, joint_names)
@@ -274,8 +185,32 @@ def iter_trajectory(path: str | os.PathLike[str], joint_names: Sequence[str], *,
     if pending is not None:
         out = _finish(pending, tail, None, to_theta, file, coords, kind == "parquet")
         check.add(out.t, out.theta, out.theta_d)
-        import dataclasses
         yield dataclasses.replace(out, warnings=check.warnings(file))
+
+
+def read_trajectory(path: str | os.PathLike[str], joint_names: Sequence[str], *,
+                    fmt: str | None = None, angle_unit: str = "rad", space: str = "joints",
+                    actuator_names: Sequence[str] | None = None,
+                    structure_matrix: np.ndarray | None = None,
+                    chunk_rows: int | None = CHUNK_ROWS) -> Trajectory:
+    """A trajectory file (CSV or Parquet) read whole: the chunks of
+    :func:`iter_trajectory` joined (``chunk_rows=None``: read in one chunk)."""
+    parts = list(iter_trajectory(path, joint_names, fmt=fmt, angle_unit=angle_unit,
+                                 space=space, actuator_names=actuator_names,
+                                 structure_matrix=structure_matrix, chunk_rows=chunk_rows))
+    if len(parts) == 1:
+        return parts[0]
+
+    def cat(name):
+        arrays = [getattr(p, name) for p in parts]
+        return None if arrays[0] is None else np.concatenate(arrays)
+    last = parts[-1]
+    return Trajectory(t=cat("t"), theta=cat("theta"), theta_d=cat("theta_d"),
+                      theta_dd=cat("theta_dd"), load_force=cat("load_force"),
+                      load_moment=cat("load_moment"),
+                      rates_derived=any(p.rates_derived for p in parts), source=last.source,
+                      derived=tuple(dict.fromkeys(d for p in parts for d in p.derived)),
+                      warnings=last.warnings)
 
 
 def _tail(chunk, tail):
@@ -314,4 +249,4 @@ def _finish(chunk, tail, nxt, to_theta, file, coords, parquet) -> Trajectory:
         acc = np.where(has_acc, acc, wa[sl])
     return Trajectory(t=t, theta=to_theta(pos), theta_d=to_theta(vel), theta_dd=to_theta(acc),
                       load_force=loads[0], load_moment=loads[1], rates_derived=bool(missing),
-                      source=file)
+                      source=file, derived=tuple(missing_names))

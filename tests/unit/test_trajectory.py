@@ -248,8 +248,9 @@ GOOD = "0,0,0\n1,1,1\n2,2,2\n3,3,3\n"
     (HEADER + "0,0,0\n1,1,1\n  \n2,2,2\n3,3,3\n", None, 4, "blank line between data rows"),
     (HEADER + "0,0,0\n1,1,1\n2,nan,2\n3,3,3\n", "waist", 4, "nan is not a finite"),
     (HEADER + "0,0,0\n1,1,1\n2,2,2\n3,3,-inf\n", "shoulder", 5, "-inf is not a finite"),
-    (HEADER + "0,0,0\n1,1,1\n1,2,2\n3,3,3\n", "t", 4, "t = 1.0 repeats t = 1.0 on line 3"),
-    (HEADER + "0,0,0\n1,1,1\n2,2,2\n1.5,3,3\n", "t", 5, "not greater than t = 2.0 on line 4"),
+    # (the one reader's wording, as `grmtool analyze` and docs/errors.md say it)
+    (HEADER + "0,0,0\n1,1,1\n1,2,2\n3,3,3\n", "t", 4, "t = 1.0 repeats the previous t = 1.0;"),
+    (HEADER + "0,0,0\n1,1,1\n2,2,2\n1.5,3,3\n", "t", 5, "not greater than the previous t = 2.0;"),
     (HEADER + "0,0,0\n1,1,1\n2,2,2\n", "waist_d", 4,
      "deriving it by spline needs at least 4 rows; the file has 3"),
     ("t,waist,waist_d,shoulder,shoulder_d\n0,0,0,0,0\n", "waist_dd", 2, "at least 4 rows"),
