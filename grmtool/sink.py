@@ -187,8 +187,6 @@ class AnalysisSink:
     after :meth:`add` returned, so the pipeline may reuse its output buffers.
     """
 
-    holds_chunks = SPECTRA_QUEUE
-
     def __init__(self, target: Path, *, fmt: str = "csv", plots: bool = True,
                  force: bool = False, stage: bool = True, tables: TableOptions | None = None,
                  spectra=None):
@@ -221,6 +219,12 @@ class AnalysisSink:
         self._spectra_jobs: list = []
         self._hypot_ring: list[np.ndarray] = []
         self._hypot_next = -1
+
+    @property
+    def holds_chunks(self) -> int:
+        """Chunks still read after :meth:`add` returned (the pipeline's buffer ring is
+        one larger): those the spectra thread may hold, the one just added included."""
+        return SPECTRA_QUEUE if self.spectra is not None else 0
 
     def __enter__(self):
         if self.stage:

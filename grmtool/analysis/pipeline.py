@@ -81,12 +81,14 @@ class Collector:
         return concatenate(self.parts)
 
 
-def _buffer_ring(sinks: Sequence) -> BufferRing | None:
-    """Reused output buffers when every sink holds a bounded number of chunks."""
+def buffer_ring(sinks: Sequence) -> BufferRing | None:
+    """Reused output buffers when every sink holds a bounded number of chunks after its
+    ``add`` returned (the chunk just added included): one more buffer than the most any
+    sink holds, for the chunk being computed."""
     holds = [getattr(s, "holds_chunks", None) for s in sinks]
     if not holds or any(h is None for h in holds):
         return None
-    return BufferRing(max(holds) + 2)
+    return BufferRing(max(holds) + 1)
 
 
 # ------------------------------------------------------------------ the driver
@@ -118,7 +120,7 @@ def drive(mech: Mechanism, chunks: Iterable[Trajectory], sinks: Sequence, *,
     other = "simultaneous" if method == "two-step" else "two-step"
     run = Run(disagreement={} if verify else None)
     prof = run.profile
-    ring = _buffer_ring(sinks)
+    ring = buffer_ring(sinks)
     it = iter(chunks)
     if overlap and threads() > 1:
         it = prefetch(it)

@@ -100,7 +100,7 @@ def test_streamed_with_reused_buffers_equals_one_call(tmp_path):
     set_threads(2)
     try:
         s1 = analyze_file(mech, path, tmp_path / "stream", out_format="parquet", plots=False,
-                          chunk_rows=45_000, spectra=True,
+                          chunk_rows=45_000, spectra=True, engine="generated",
                           tables=TableOptions(tables=["gears", "checks"]))
     finally:
         set_threads(None)

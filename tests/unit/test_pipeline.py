@@ -1,0 +1,203 @@
+"""The one chunked pipeline (grmtool.analysis.pipeline) and the one trajectory reader
+(grmtool.trajectory.stream): chunks give what one call gives, reused output buffers are
+never overwritten while a sink still reads them, the whole-file reader is the chunks
+joined, and the layers import one way."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grmtool import load_mechanism
+from grmtool.analysis import analyze, analyze_file, inverse_dynamics
+from grmtool.analysis.pipeline import Collector, array_chunks, buffer_ring, drive, file_chunks
+from grmtool.errors import TrajectoryError
+from grmtool.results import output_arrays
+from grmtool.trajectory import read_trajectory_csv, write_trajectory_csv
+from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
+from grmtool.trajectory.stream import iter_trajectory, read_trajectory
+
+MECH_DIR = Path(__file__).resolve().parents[2] / "mechanisms"
+
+
+@pytest.fixture(scope="module")
+def mech():
+    return load_mechanism(MECH_DIR / "paper-3dof.yaml")
+
+
+def _cycle(rate_hz=2_000, repeat=2):
+    return duty_cycle([0, 0, 0], [Move([1.0, 0.5, -0.3], 0.9), Dwell(0.1)],
+                      return_to_start=True, return_duration=0.9, repeat=repeat, rate_hz=rate_hz)
+
+
+def _same(a, b):
+    for k, v in output_arrays(a).items():
+        assert np.array_equal(v, output_arrays(b)[k]), k
+    assert np.array_equal(a.t, b.t)
+
+
+def test_chunks_in_memory_equal_one_call(mech):
+    """analyze (chunks of 1000 through the driver into a Collector) gives the numbers of
+    one inverse_dynamics call over every sample, bit for bit (numpy engine)."""
+    tr = _cycle()
+    whole = inverse_dynamics(mech, tr.theta, tr.theta_d, tr.theta_dd, t=tr.t, engine="numpy")
+    seen = []
+    got = analyze(mech, tr, chunk=1000, engine="numpy",
+                  progress=lambda done, total: seen.append((done, total)))
+    _same(got, whole)
+    assert seen[-1] == (tr.t.size, tr.t.size) and len(seen) == -(-tr.t.size // 1000)
+
+
+def test_every_sink_gets_every_chunk_in_order(mech):
+    tr = _cycle()
+    a, b = Collector(), Collector()
+    run = drive(mech, array_chunks(tr, 1500), [a, b], engine="numpy", verify=True,
+                profile=True)
+    assert run.samples == tr.t.size
+    assert [p.samples for p in a.parts] == [p.samples for p in b.parts]
+    assert all(p is q for p, q in zip(a.parts, b.parts))
+    assert np.array_equal(a.result().t, tr.t)
+    assert set(run.disagreement) and max(run.disagreement.values()) < 1e-9
+    assert run.profile["kinematics"] > 0 and run.profile["write"] >= 0
+
+
+def test_buffer_ring_only_when_no_sink_keeps_chunks():
+    class Holds:
+        def __init__(self, h):
+            self.holds_chunks = h
+    assert buffer_ring([Collector()]) is None
+    assert buffer_ring([Holds(0), Collector()]) is None
+    assert buffer_ring([object()]) is None            # a sink that says nothing keeps all
+    assert buffer_ring([Holds(0)]).size == 1
+    assert buffer_ring([Holds(2), Holds(0)]).size == 3
+
+
+class _Holding:
+    """A sink that reads each chunk again ``holds_chunks - 1`` chunks later and checks
+    that its numbers are unchanged (the driver must not have reused its buffer)."""
+
+    def __init__(self, h):
+        self.holds_chunks = h
+        self.held: list = []
+        self.reused = set()
+
+    def add(self, r):
+        for old, copy in self.held:
+            for k, v in output_arrays(old).items():
+                assert np.array_equal(v, copy[k]), k
+        self.held.append((r, {k: v.copy() for k, v in output_arrays(r).items()}))
+        self.reused.add(id(r.tangential.array.base))
+        self.held = self.held[-self.holds_chunks:] if self.holds_chunks else []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("h", [0, 2])
+def test_reused_buffers_are_not_overwritten_while_held(mech, h):
+    """With the generated kernel the driver reuses holds + 1 output buffers; a chunk a
+    sink still holds keeps its numbers, and the results equal one call's."""
+    pytest.importorskip("numba")
+    tr = _cycle(rate_hz=20_000, repeat=5)
+    n = 41_000                                   # >= 2 * parallel.MIN_PART: the ring is used
+    assert tr.t.size > 4 * n
+    sink, col = _Holding(h), Collector()
+    drive(mech, array_chunks(tr, n), [sink], engine="generated")
+    drive(mech, array_chunks(tr, n), [col], engine="generated")
+    assert len(sink.reused) <= h + 2              # ring buffers (+ the short last chunk)
+    whole = inverse_dynamics(mech, tr.theta, tr.theta_d, tr.theta_dd, t=tr.t,
+                             engine="generated")
+    _same(col.result(), whole)
+
+
+def _write_missing_rates(tmp_path, tr, mech) -> Path:
+    """A CSV file of positions only (the rates are derived by spline)."""
+    path = tmp_path / "pos.csv"
+    names = mech.primary_joint_names
+    cols = np.column_stack([tr.t, tr.theta])
+    path.write_text(",".join(["t", *names]) + "\n"
+                    + "".join(",".join(repr(float(v)) for v in row) + "\n" for row in cols))
+    return path
+
+
+def test_whole_file_reader_is_the_chunks_joined(tmp_path, mech):
+    """read_trajectory_csv reads in one chunk (one global spline); the chunks of 300
+    rows joined give the same positions and loads exactly and the spline rates to
+    round-off; both name the rates they derived."""
+    tr = _cycle(rate_hz=500)
+    path = _write_missing_rates(tmp_path, tr, mech)
+    whole = read_trajectory_csv(path, mech.primary_joint_names)
+    one = list(iter_trajectory(path, mech.primary_joint_names, chunk_rows=None))
+    assert len(one) == 1
+    for k in ("t", "theta", "theta_d", "theta_dd"):
+        assert np.array_equal(getattr(whole, k), getattr(one[0], k)), k
+    joined = read_trajectory(path, mech.primary_joint_names, chunk_rows=300)
+    assert len(list(iter_trajectory(path, mech.primary_joint_names, chunk_rows=300))) > 2
+    assert np.array_equal(joined.t, whole.t) and np.array_equal(joined.theta, whole.theta)
+    for k in ("theta_d", "theta_dd"):
+        scale = np.abs(getattr(whole, k)).max()
+        assert np.abs(getattr(joined, k) - getattr(whole, k)).max() <= 1e-12 * scale, k
+    assert whole.rates_derived and joined.rates_derived
+    assert whole.derived == joined.derived == tuple(
+        c + s for c in mech.primary_joint_names for s in ("_d", "_dd"))
+
+
+def test_whole_file_reader_round_trips(tmp_path, mech):
+    tr = _cycle(rate_hz=300)
+    path = tmp_path / "full.csv"
+    write_trajectory_csv(tr, path, mech.primary_joint_names)
+    back = read_trajectory_csv(path, mech.primary_joint_names)
+    for k in ("t", "theta", "theta_d", "theta_dd"):
+        assert np.array_equal(getattr(back, k), getattr(tr, k)), k
+    assert not back.rates_derived and back.derived == ()
+
+
+@pytest.mark.parametrize("body, line, match", [
+    ("0,0,0,0\n0.1,0,0,0\n0.1,0,0,0\n0.3,0,0,0\n", 4, "repeats the previous t = 0.1;"),
+    ("0,0,0,0\n\n0.1,0,0,0\n", 3, "blank line between data rows"),
+    ("0,0,0,0\n0.1,0,x,0\n", 3, "'x' is not a number"),
+])
+def test_whole_and_chunked_give_one_error(tmp_path, mech, body, line, match):
+    """One reader: the file read whole and streamed fail with the same message and line."""
+    path = tmp_path / "bad.csv"
+    path.write_text("t," + ",".join(mech.primary_joint_names) + "\n" + body)
+    errors = []
+    for read in (lambda: read_trajectory_csv(path, mech.primary_joint_names),
+                 lambda: list(file_chunks(mech, path, chunk_rows=64))):
+        with pytest.raises(TrajectoryError) as info:
+            read()
+        errors.append(str(info.value))
+    assert errors[0] == errors[1]
+    assert info.value.line == line and match in info.value.message
+
+
+def test_summary_json_is_written_once_with_the_profile(tmp_path, mech, monkeypatch):
+    """analyze_file --profile: summary.json is written once, complete, and equals the
+    returned summary (profile included)."""
+    tr = _cycle(rate_hz=500)
+    path = tmp_path / "c.csv"
+    write_trajectory_csv(tr, path, mech.primary_joint_names)
+    writes = []
+    original = Path.write_text
+
+    def spy(self, *args, **kwargs):
+        if self.name == "summary.json":
+            writes.append(self)
+        return original(self, *args, **kwargs)
+    monkeypatch.setattr(Path, "write_text", spy)
+    s = analyze_file(mech, path, tmp_path / "out", plots=False, profile=True, engine="numpy")
+    assert len(writes) == 1
+    assert json.loads((tmp_path / "out" / "summary.json").read_text()) == s
+    assert set(s["profile"]) == {"load", "compile/cache load", "kinematics", "step 1",
+                                 "step 2", "write"}
+    assert s["profile"]["write"] > 0
+
+
+def test_layers_import_one_way():
+    """grmtool.parallel imports nothing of the analysis (no analysis <-> parallel circle),
+    and the analysis package imports no numba until a compiled engine runs."""
+    code = ("import sys, grmtool.parallel; assert 'grmtool.analysis' not in sys.modules;"
+            " import grmtool.analysis; assert 'numba' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True)
