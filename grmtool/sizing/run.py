@@ -119,7 +119,7 @@ def _analyze(mech, trajectory: Path, angle_unit: str, space: str, progress=None,
     once)."""
     from ..analysis.pipeline import collect, file_chunks
     res, run = collect(mech, file_chunks(mech, trajectory, angle_unit=angle_unit, space=space),
-                       engine=engine, progress=progress)
+                       engine=engine, progress=progress, overlap=True)
     if notes is not None and run.warnings:      # the last chunk holds the file's
         notes[:] = list(run.warnings)
     return res

@@ -155,9 +155,9 @@ def sweep_engine(engine: str, samples: int) -> str:
     already cached, else the numpy reference (a small sweep waits on no compile)."""
     if engine != "auto":
         return engine
-    from ..analysis import _generic_worth_it
+    from ..analysis import generic_worth_it
     from ..dynamics.fast import HAVE_NUMBA
-    return "compiled" if HAVE_NUMBA and _generic_worth_it(samples) else "numpy"
+    return "compiled" if HAVE_NUMBA and generic_worth_it(samples) else "numpy"
 
 
 def _variant_engine(engine: str) -> str:
