@@ -9,8 +9,9 @@
 """
 from .api import analyze, analyze_file
 from .engine import (ENGINES, GENERATED_MIN_SAMPLES, GENERIC_MIN_SAMPLES, METHOD_ENGINES,
-                     METHODS, Engine, Method, _generic_worth_it, check_engine, compiled_kernel,  # noqa: F401
-                     generic_worth_it, pick_engine, run_compiled, run_compiled_threads)
+                     METHODS, Engine, Method, check_engine, compiled_kernel, generic_worth_it,
+                     pick_engine, run_compiled, run_compiled_threads)
+from .engine import _generic_worth_it  # noqa: F401  (the name its callers knew)
 from .pipeline import CHUNK_SAMPLES, Collector, array_chunks, collect, drive, file_chunks
 from .profile import profile_chunk
 from .solve import build_results, inverse_dynamics

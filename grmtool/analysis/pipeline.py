@@ -52,7 +52,7 @@ def array_chunks(traj: Trajectory, chunk: int = CHUNK_SAMPLES) -> Iterator[Traje
                          theta_dd=traj.theta_dd[sl],
                          load_force=None if traj.load_force is None else traj.load_force[sl],
                          load_moment=None if traj.load_moment is None else traj.load_moment[sl],
-                         rates_derived=traj.rates_derived, source=traj.source)
+                         rates_derived=traj.rates_derived, source=getattr(traj, "source", None))
 
 
 def file_chunks(mech: Mechanism, path, *, fmt: str | None = None, angle_unit: str = "rad",

@@ -88,7 +88,8 @@ def parse_numbers(data: list[str], first_line: int, names: list[str], file: str)
 
 
 def csv_tables(path, file: str, valid, required, space, joint_names, actuator_names,
-                chunk_rows: int, units: dict | None = None) -> Iterator[tuple[list[str], int, np.ndarray]]:
+               chunk_rows: int | None, units: dict | None = None
+               ) -> Iterator[tuple[list[str], int, np.ndarray]]:
     """Yield (column names, first line number, (rows, k) table) chunks of a CSV file."""
     try:
         with open(path, "rb") as fb:
