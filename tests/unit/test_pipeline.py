@@ -201,3 +201,32 @@ def test_layers_import_one_way():
     code = ("import sys, grmtool.parallel; assert 'grmtool.analysis' not in sys.modules;"
             " import grmtool.analysis; assert 'numba' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_every_command_runs_the_one_driver(tmp_path, monkeypatch):
+    """analyze (API), analyze_file (`grmtool analyze`), run_report (`grmtool report`) and
+    a sweep's variant all go through pipeline.drive: no chunk loop of their own."""
+    from grmtool.analysis import api, pipeline
+    from grmtool.sizing.run import run_report
+    from grmtool.sweep.plan import plan_sweep
+    from grmtool.sweep.run import run_in_process
+    calls = []
+    real = pipeline.drive
+
+    def counting(*args, **kwargs):
+        calls.append(kwargs.get("method", "two-step"))
+        return real(*args, **kwargs)
+    monkeypatch.setattr(pipeline, "drive", counting)
+    monkeypatch.setattr(api, "drive", counting)
+    mech = load_mechanism(MECH_DIR / "spur-1dof.yaml")
+    traj = MECH_DIR / "spur-1dof-swing.csv"
+    analyze(mech, read_trajectory_csv(traj, mech.primary_joint_names), engine="numpy")
+    assert len(calls) == 1
+    analyze_file(mech, traj, tmp_path / "a", plots=False, engine="numpy")
+    assert len(calls) == 2
+    run_report(MECH_DIR / "paper-3dof-sized.yaml", MECH_DIR / "paper-3dof-reach.csv",
+               out=tmp_path / "r", plots=False, engine="numpy")
+    assert len(calls) == 3
+    plan = plan_sweep(MECH_DIR / "paper-3dof-sweep.yaml")
+    rows = run_in_process(plan, plan.variants[:2], engine="numpy")
+    assert [r["status"] for r in rows] == ["ok", "ok"] and len(calls) == 5
