@@ -230,3 +230,44 @@ def test_every_command_runs_the_one_driver(tmp_path, monkeypatch):
     plan = plan_sweep(MECH_DIR / "paper-3dof-sweep.yaml")
     rows = run_in_process(plan, plan.variants[:2], engine="numpy")
     assert [r["status"] for r in rows] == ["ok", "ok"] and len(calls) == 5
+
+
+def _imports(path: Path, package: str) -> set[str]:
+    import ast
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[:len(package.split(".")) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            out.add(target)
+            out.update(f"{target}.{a.name}" for a in node.names)
+        elif isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+    return out
+
+
+def test_no_import_circle_in_the_pipeline_layers():
+    """The analysis package, the trajectory readers and grmtool.parallel import one way
+    (at module level or inside functions): each module's imports among them reach no
+    module that imports it back."""
+    root = Path(__file__).resolve().parents[2]
+    files = [*(root / "grmtool" / "analysis").glob("*.py"),
+             *(root / "grmtool" / "trajectory").glob("*.py"), root / "grmtool" / "parallel.py"]
+    names = {}
+    for f in files:
+        parts = list(f.relative_to(root).with_suffix("").parts)
+        names[".".join(parts[:-1] if parts[-1] == "__init__" else parts)] = f
+    graph = {}
+    for name, f in names.items():
+        package = name if f.name == "__init__.py" else name.rsplit(".", 1)[0]
+        graph[name] = {t for t in _imports(f, package) if t in names and t != name
+                       and not (f.name == "__init__.py" and t.startswith(name + "."))}
+
+    def reaches(a, b, seen=()):
+        return any(n == b or (n not in seen and reaches(n, b, seen + (n,))) for n in graph[a])
+    circles = sorted((a, b) for a in graph for b in graph[a] if reaches(b, a))
+    assert not circles, circles
+    assert graph["grmtool.parallel"].isdisjoint(m for m in names if m.startswith("grmtool.analysis"))
