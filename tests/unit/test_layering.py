@@ -22,7 +22,7 @@ PKG = ROOT / "grmtool"
 BELOW = sorted({*(PKG / "dynamics").glob("*.py"), *(PKG / "sizing").glob("*.py"),
                 *(PKG / "view").glob("*.py"), *(PKG / "trajectory").glob("*.py"),
                 PKG / "sweep" / "metrics.py", PKG / "output.py", PKG / "sink.py",
-                PKG / "results.py", PKG / "analysis.py", PKG / "simulate.py",
+                PKG / "results.py", *(PKG / "analysis").glob("*.py"), PKG / "simulate.py",
                 PKG / "mixture.py", PKG / "plots.py", PKG / "spectra.py",
                 PKG / "streamstats.py", PKG / "parallel.py", PKG / "fingerprint.py",
                 PKG / "graphview.py", PKG / "model" / "mechanism.py"})

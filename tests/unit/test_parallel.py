@@ -6,7 +6,8 @@ import pytest
 
 from grmtool import load_mechanism
 from grmtool.analysis import inverse_dynamics
-from grmtool.parallel import run_compiled_threads, set_threads, split, threads
+from grmtool.analysis.engine import run_compiled_threads
+from grmtool.parallel import set_threads, split, threads
 from grmtool.results import output_arrays
 
 from pathlib import Path
@@ -99,7 +100,7 @@ def test_streamed_with_reused_buffers_equals_one_call(tmp_path):
     set_threads(2)
     try:
         s1 = analyze_file(mech, path, tmp_path / "stream", out_format="parquet", plots=False,
-                          chunk_rows=45_000, spectra=True,
+                          chunk_rows=45_000, spectra=True, engine="generated",
                           tables=TableOptions(tables=["gears", "checks"]))
     finally:
         set_threads(None)
