@@ -51,6 +51,9 @@ def pick_engine(mech: Mechanism, samples: int, has_load_force: bool = False,
     ``samples`` (of the whole run) pay its compile back, else "numpy" (no numba imported).
     """
     check_engine(method, engine)
+    if mech.reducers.count:         # reducers: the numpy engine only (dynamics/reducers.py)
+        from .dynamics.reducers import engine_for
+        return engine_for(mech, engine)
     if engine != "auto":
         return engine
     from .dynamics import generated
@@ -126,6 +129,7 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
         jf, jm = sol.joint_force, sol.joint_moment
         axial_res = jm[:, :, 2].copy()
         axial_res[:, mech.actuator_joint] -= xi
+        reducer_torque = sol.reducer_torque
     else:
         sol = simultaneous(mech, motion, f_star, n_star, load_force, load_moment)
         tangential, xi = sol.tangential, sol.motor_torque
@@ -133,6 +137,7 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
         jf, jm = sol.joint_force, sol.joint_moment
         axial_res = np.zeros_like(jm[:, :, 2])      # the axial balance is one of its equations
         inconsistent = sol.inconsistent
+        reducer_torque = sol.reducer_torque
     timings["dynamics"] = time.perf_counter() - tic
     speed = motion.joint_rate[:, mech.actuator_joint]
     power = xi * speed
@@ -143,13 +148,15 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
         jf, jm[:, :, :2], checks.kinetic_energy(mech, motion),
         checks.potential_energy(mech, motion), residual,
         np.abs(axial_res).max(axis=1) if axial_res.size else np.zeros(N),
-        theta @ mech.G.T, motion.joint_rate, rates_derived, timings, inconsistent)
+        theta @ mech.G.T, motion.joint_rate, rates_derived, timings, inconsistent,
+        reducer_torque=reducer_torque)
 
 
 def build_results(mech: Mechanism, t, method: str, motor_torque, motor_speed, motor_power,
                   tangential, radial, axial, joint_force, joint_moment, kinetic_energy,
                   potential_energy, power_residual, axial_residual, joint_angle, joint_rate,
-                  rates_derived: bool, timings: dict, inconsistent=None) -> Results:
+                  rates_derived: bool, timings: dict, inconsistent=None,
+                  reducer_torque=None) -> Results:
     """The one place Results are made from an engine's arrays (numpy reference,
     simultaneous method, compiled kernels): names and units attached, nothing computed."""
     acts, pairs = mech.actuator_names, mech.gears.names
@@ -165,7 +172,9 @@ def build_results(mech: Mechanism, t, method: str, motor_torque, motor_speed, mo
         kinetic_energy=kinetic_energy, potential_energy=potential_energy,
         power_residual=power_residual, axial_residual=axial_residual,
         joint_angle=joint_angle, joint_rate=joint_rate,
-        inconsistent=inconsistent, rates_derived=rates_derived, timings=timings)
+        inconsistent=inconsistent, rates_derived=rates_derived, timings=timings,
+        reducer_torque=(Named(mech.reducers.names, reducer_torque, "N m", "reducer")
+                        if mech.reducers.count else None))
 
 
 def compiled_kernel(mech: Mechanism, samples: int, has_load_force: bool = False,

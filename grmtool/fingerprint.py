@@ -19,6 +19,9 @@ from .errors import OutputError
 
 #: Free text that changes no result.
 IGNORED_KEYS = ("description",)
+#: Keys added after fingerprints were first written: left out when absent, so that the
+#: fingerprint of a file without them stays what it was.
+OPTIONAL_KEYS = ("reducers",)
 
 
 def _canonical(x):
@@ -38,6 +41,9 @@ def mechanism_fingerprint(spec) -> str:
     data = spec.model_dump(mode="json")
     for k in IGNORED_KEYS:
         data.pop(k, None)
+    for k in OPTIONAL_KEYS:
+        if data.get(k) is None:
+            data.pop(k, None)
     text = json.dumps(_canonical(data), sort_keys=True, separators=(",", ":"), allow_nan=True)
     return "sha256:" + hashlib.sha256(text.encode()).hexdigest()
 

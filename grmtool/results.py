@@ -69,6 +69,7 @@ class Results:
     inconsistent: np.ndarray | None = None
     rates_derived: bool = False
     timings: dict = field(default_factory=dict)
+    reducer_torque: Named | None = None     # (N, r) N m, output torque per reducer (None: none)
 
     @property
     def samples(self) -> int:
@@ -123,7 +124,8 @@ def concatenate(parts: list[Results]) -> Results:
         potential_energy=cat("potential_energy"), power_residual=cat("power_residual"),
         axial_residual=cat("axial_residual"), inconsistent=cat("inconsistent"),
         joint_angle=cat("joint_angle"), joint_rate=cat("joint_rate"),
-        rates_derived=first.rates_derived, timings=timings)
+        rates_derived=first.rates_derived, timings=timings,
+        reducer_torque=None if first.reducer_torque is None else cat_named("reducer_torque"))
 
 
 def output_arrays(r: Results) -> dict[str, np.ndarray]:
@@ -135,6 +137,7 @@ def output_arrays(r: Results) -> dict[str, np.ndarray]:
         "axial": r.axial.array,
         "joint_force": r.joint_force.reshape(r.samples, -1),
         "joint_moment": r.joint_moment.reshape(r.samples, -1),
+        **({"reducer_torque": r.reducer_torque.array} if r.reducer_torque is not None else {}),
     }
 
 
@@ -173,4 +176,5 @@ def take(r: Results, idx: np.ndarray) -> Results:
         potential_energy=r.potential_energy[idx], power_residual=r.power_residual[idx],
         axial_residual=r.axial_residual[idx], joint_angle=opt(r.joint_angle),
         joint_rate=opt(r.joint_rate), inconsistent=opt(r.inconsistent),
-        rates_derived=r.rates_derived, timings=dict(r.timings))
+        rates_derived=r.rates_derived, timings=dict(r.timings),
+        reducer_torque=None if r.reducer_torque is None else named(r.reducer_torque))

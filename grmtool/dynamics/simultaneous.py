@@ -33,6 +33,7 @@ class SimultaneousSolution:
     joint_moment: np.ndarray     # (N, J, 3) joint frame; [..., 2] = motor torque or 0
     inconsistent: np.ndarray     # (N,) bool: no sign-consistent solution found
     iterations: int
+    reducer_torque: np.ndarray | None = None   # (N, r) output torque of each reducer
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
@@ -43,7 +44,16 @@ def _skew(v: np.ndarray) -> np.ndarray:
     return S
 
 
-def _assemble(mech: Mechanism, com, jrot, jcentre, mframes, mpoints, sign):
+def _reducer_axes(mech: Mechanism, rot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World directions (N, r, 3) of each reducer's input and output axis, from the
+    housing's rotation."""
+    red = mech.reducers
+    Rh = rot[:, red.housing]
+    return (np.einsum("nrij,rj->nri", Rh, red.axis_in_in_housing),
+            np.einsum("nrij,rj->nri", Rh, red.axis_out_in_housing))
+
+
+def _assemble(mech: Mechanism, com, jrot, jcentre, mframes, mpoints, sign, raxes=None):
     """System matrix (N, 6(L-1), 6J) for the given signs of t (N, m)."""
     N = com.shape[0]
     J, m, na = mech.n_joints, mech.gears.count, mech.n_actuators
@@ -75,6 +85,18 @@ def _assemble(mech: Mechanism, com, jrot, jcentre, mframes, mpoints, sign):
         d = Y + sign[:, u, None] * (gs.radial_coef[u] * X + gs.axial_coef[u] * Z)
         for link, s in ((gs.link_j[u], 1.0), (gs.link_k[u], -1.0)):
             put(int(link), col_t + u, s * d, s * np.cross(mpoints[:, u] - com[:, link], d))
+    red = mech.reducers
+    for r in range(red.count):
+        # unknown: the output torque tau about u_out; the ideal reducer's power
+        # tau (w_out - w_h).u_out + T_in (w_in - w_h).u_in vanishes with w_in - w_h = N (w_out - w_h)
+        # in the senses of the axes, so T_in = -tau / N; the housing takes the rest
+        u_in, u_out = raxes[0][:, r], raxes[1][:, r]
+        t_in = -u_in / red.ratio[r]
+        zero = np.zeros((N, 3))
+        col = col_t + m + r
+        put(int(red.link_out[r]), col, zero, u_out)
+        put(int(red.link_in[r]), col, zero, t_in)
+        put(int(red.housing[r]), col, zero, -(u_out + t_in))
     return M
 
 
@@ -118,11 +140,12 @@ def simultaneous(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star
         for it in range(MAX_SIGN_ITERATIONS):
             iterations = max(iterations, it + 1)
             idx = todo + sl.start
+            raxes = _reducer_axes(mech, motion.rot[idx])
             M = _assemble(mech, motion.com[idx], jrot[idx], jcentre[idx], mframes[idx],
-                          mpoints[idx], sign[todo])
+                          mpoints[idx], sign[todo], raxes)
             sol = np.linalg.solve(M, rhs[idx][..., None])[..., 0]
             x[idx] = sol
-            t = sol[:, 5 * J + na:]
+            t = sol[:, 5 * J + na:5 * J + na + m]
             if m == 0:              # no gear pairs: the system is linear, one solve
                 todo = todo[:0]
                 break
@@ -136,8 +159,9 @@ def simultaneous(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star
         inconsistent[todo + sl.start] = True
     reac = x[:, :5 * J].reshape(N, J, 5)
     xi = x[:, 5 * J:5 * J + na]
-    t = x[:, 5 * J + na:]
+    t = x[:, 5 * J + na:5 * J + na + m]
     moment = np.zeros((N, J, 3))
     moment[:, :, :2] = reac[:, :, 3:]
     moment[:, mech.actuator_joint, 2] = xi
-    return SimultaneousSolution(t, xi, reac[:, :, :3], moment, inconsistent, iterations)
+    return SimultaneousSolution(t, xi, reac[:, :, :3], moment, inconsistent, iterations,
+                                x[:, 5 * J + na + m:])

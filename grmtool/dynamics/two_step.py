@@ -16,6 +16,7 @@ import numpy as np
 from ..model.mechanism import Mechanism
 from .kinematics import LinkMotion, joint_axes, joint_frames
 from .loads import end_effector_load, mesh_force_local, mesh_placement
+from . import reducers as _reducers
 
 
 @dataclass(frozen=True)
@@ -35,6 +36,7 @@ class Loads:
     motor_torque: np.ndarray
     joint_force: np.ndarray
     joint_moment: np.ndarray
+    reducer_torque: np.ndarray | None = None   # (N, r) output torque of each reducer, N m
 
 
 def subtree_sum(parent: np.ndarray, per_link: np.ndarray) -> np.ndarray:
@@ -78,7 +80,8 @@ def solve_step1(mech: Mechanism, rhs: np.ndarray) -> np.ndarray:
 
 
 def reactions(mech: Mechanism, motion: LinkMotion, force0: np.ndarray, moment0: np.ndarray,
-              tangential: np.ndarray, motor_torque: np.ndarray):
+              tangential: np.ndarray, motor_torque: np.ndarray,
+              reducer_torque: np.ndarray | None = None):
     """Step 2: joint reactions (N, J, 3) x2 in the joint frames, and mesh forces."""
     gs = mech.gears
     local = mesh_force_local(mech, tangential)
@@ -94,6 +97,8 @@ def reactions(mech: Mechanism, motion: LinkMotion, force0: np.ndarray, moment0: 
             moment[:, j] -= pm[:, u]
             force[:, k] += g[:, u]
             moment[:, k] += pm[:, u]
+    if reducer_torque is not None:                       # reducers: torques, no force
+        _reducers.apply_torques(mech, motion, moment, reducer_torque)
     f_sub = subtree_sum(mech.parent, force)[:, 1:]
     m_sub = subtree_sum(mech.parent, moment)[:, 1:]
     rot, centre = joint_frames(mech, motion)
@@ -110,6 +115,7 @@ def two_step(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star: np
     force0, moment0 = applied_wrench_about_origin(mech, motion, f_star, n_star, load_force,
                                                   load_moment)
     x = solve_step1(mech, step1_rhs(mech, motion, force0, moment0))
-    t, xi = x[:, :m], x[:, m:]
-    f_local, n_local, mesh_local = reactions(mech, motion, force0, moment0, t, xi)
-    return Loads(t, mesh_local, xi, f_local, n_local)
+    t, xi = x[:, :m], x[:, m:m + mech.n_actuators]
+    tau = _reducers.output_torque(mech, x)
+    f_local, n_local, mesh_local = reactions(mech, motion, force0, moment0, t, xi, tau)
+    return Loads(t, mesh_local, xi, f_local, n_local, tau)

@@ -15,6 +15,7 @@ from .frames import (axis_frame, dh_origin_in_child, dh_rotation, dh_transform,
                      homogeneous, inverse_transform, rot_x, rot_z, rpy_matrix)
 from .gearing import GeometryError, mesh_geometry
 from .mechanism import GearSet, Mechanism, Topology
+from .reducers import compile_reducers, edges as reducer_edges, step1_columns
 from .symbolic import evaluate, render, symbolic_structure
 from .topology import (Line3, axis_labels, canonical_parents, label_name,
                        tree_path)
@@ -679,7 +680,9 @@ def _compile(spec: MechanismSpec, lines: LineMap | None, file: str | None) -> Me
     big_gears: list[str] = []
     gs, rows, mesh_points, mesh_frames = _gears(ctx, order, parent, labels, jlines, T, scale,
                                                 joint_of, big_gears, to_internal)
-    B, G, A, warnings = _structure(ctx, n, order, joint_names, gs, rows, act_joint, act_names)
+    rs, reducer_rows = compile_reducers(ctx, order, parent, labels, jlines, T, scale)  # reducers
+    edges, rows_all = reducer_edges(gs, rs), rows + reducer_rows   # gear pairs, then reducers
+    B, G, A, warnings = _structure(ctx, n, order, joint_names, edges, rows_all, act_joint, act_names)
     warnings += big_gears
     slip = _angle_hint(ctx)
     if slip:
@@ -691,6 +694,7 @@ def _compile(spec: MechanismSpec, lines: LineMap | None, file: str | None) -> Me
 
     mesh_links = np.column_stack([gs.link_j, gs.link_k]).reshape(-1, 2)
     K = so.step1_matrix(parent, jlines, mesh_links, mesh_points, mesh_frames, act_joint, scale)
+    K = np.hstack([K, step1_columns(parent, jlines, rs, T)])     # reducers: [t, xi, tau]
     cond_k = np.linalg.cond(K)
     if not np.isfinite(cond_k) or cond_k > SINGULAR_COND:
         raise ctx.fail(("gears",), "the torque-transmission equations are singular")
@@ -698,8 +702,8 @@ def _compile(spec: MechanismSpec, lines: LineMap | None, file: str | None) -> Me
         warnings.append("the torque-transmission equations (step 1) are nearly singular"
                         f" (condition number {cond_k:.3g})")
     cond, match = so.block_decomposition(K)
-    lines_ = so.transmission_lines(n, tuple(order), mesh_links, gs.names, act_names, act_joint,
-                                   A, joint_names)
+    lines_ = so.transmission_lines(n, tuple(order), np.column_stack([edges.link_j, edges.link_k]),
+                                   edges.names, act_names, act_joint, A, joint_names)
     keys = so.line_positions(lines_, tuple(order))
     eq_names = list(order[1:])
     blocks_order, block_keys = so.ordered_blocks(cond, eq_names, keys, n)
@@ -707,18 +711,18 @@ def _compile(spec: MechanismSpec, lines: LineMap | None, file: str | None) -> Me
     groups = so.solve_groups(blocks_order, block_keys, eq_names)
 
     # symbolic structure matrix (display), checked against the numbers
-    sym = symbolic_structure(n, rows, act_joint)
+    sym = symbolic_structure(n, rows_all, act_joint)
     if sym is not None:
-        values = np.array([[evaluate(p, gs.ratio) for p in col] for col in sym]).T
+        values = np.array([[evaluate(p, edges.ratio) for p in col] for col in sym]).T
         if not np.allclose(values, A, rtol=1e-9, atol=1e-12):
             sym = None
-    structure_symbolic = (tuple(tuple(render(sym[a][i], gs.names) for a in range(n_act))
+    structure_symbolic = (tuple(tuple(render(sym[a][i], edges.names) for a in range(n_act))
                                 for i in range(n)) if sym is not None else
                           tuple(tuple(f"{A[i, a]:.6g}" for a in range(n_act)) for i in range(n)))
     circuits = []
-    for u in range(gs.count):
-        up_j, down_j = tree_path(parent, gs.carrier[u], gs.link_j[u])
-        up_k, down_k = tree_path(parent, gs.carrier[u], gs.link_k[u])
+    for u in range(edges.count):
+        up_j, down_j = tree_path(parent, edges.carrier[u], edges.link_j[u])
+        up_k, down_k = tree_path(parent, edges.carrier[u], edges.link_k[u])
         circuits.append(tuple(dict.fromkeys(joint_names[x] for x in
                                             up_j[::-1] + down_j + up_k[::-1] + down_k)))
     role = tuple("base" if i == 0 else "primary" if i <= n else "secondary" for i in range(L))
@@ -741,7 +745,8 @@ def _compile(spec: MechanismSpec, lines: LineMap | None, file: str | None) -> Me
         load_force=np.array(load.force if load else [0.0] * 3, dtype=float),
         load_moment=np.array(load.moment if load else [0.0] * 3, dtype=float),
         load_point=np.array(load.point if load else [0.0] * 3, dtype=float),
-        topology=topo, warnings=tuple(warnings), spec=spec, frame_in_file=to_internal)
+        topology=topo, warnings=tuple(warnings), spec=spec, frame_in_file=to_internal,
+        reducers=rs)
     _freeze(mech)
     return mech
 

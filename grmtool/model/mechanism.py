@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .reducers import ReducerSet
+
 
 @dataclass(frozen=True)
 class GearSet:
@@ -143,6 +145,9 @@ class Mechanism:
     frame_in_file: np.ndarray | None = field(default=None, repr=False, compare=False)
     # ^ (L, 4, 4) each link's internal frame in the frame its file gives (E_i, N_i = U_i E_i;
     #   docs/formats.md "Joint frames"), None when they are the same (a D-H file)
+    reducers: ReducerSet = field(default_factory=ReducerSet.empty)
+    # ^ strain-wave / cycloidal reducers (model/reducers.py); their step-1 unknowns (output
+    #   torques) are the last r columns of step1_matrix: [t (m), xi (n_act), tau (r)]
 
     # ---- sizes and index helpers (cheap, derived) ----
     @property

@@ -16,7 +16,7 @@ from pydantic import (AfterValidator, BaseModel, BeforeValidator, ConfigDict, Fi
 
 from .units import BLOCK_DIMENSIONS, CURRENT, block_factor, context_of, quantity
 from .sizing import (Finish, GearFactorsSpec, MaterialSpec, MomentBearingSpec,
-                     RadialBearingSpec, SizingSpec)
+                     RadialBearingSpec, ReducerCatalogueSpec, SizingSpec)
 
 # AfterValidator(float): a number read as yamlio.TextFloat is held as a plain float
 Finite = Annotated[float, Field(allow_inf_nan=False), AfterValidator(float)]
@@ -212,6 +212,33 @@ class GearSpec(_Strict):
     factors: GearFactorsSpec | None = None
 
 
+class ReducerSpec(_Strict):
+    """A compact reducer (strain-wave or cycloidal gearbox) between ``input`` (the wave
+    generator or input shaft, carrying the motor's rotor) and ``output``, both turning
+    relative to ``housing`` about one common axis; ``ratio`` N is signed and says
+    (rotation of input rel. housing) = N (rotation of output rel. housing), each about its
+    own joint's axis (docs/formats.md, "Reducers"). ``kind`` (``strain_wave`` or
+    ``cycloidal``) sets the life exponent of ``grmtool report``; ``catalogue`` holds the
+    maker's ratings."""
+
+    input: Name
+    output: Name
+    housing: Name
+    ratio: Finite
+    kind: Literal["strain_wave", "cycloidal"] | None = None
+    catalogue: ReducerCatalogueSpec | None = None
+
+    @model_validator(mode="after")
+    def _ratio(self) -> "ReducerSpec":
+        if abs(self.ratio) <= 1.0:
+            raise ValueError(f"ratio {self.ratio:g}: a reducer's ratio N has |N| > 1 (input"
+                             " turns N times the output, relative to the housing; the sign"
+                             " says whether they turn the same way)")
+        if abs(self.ratio) > 1e6:
+            raise ValueError(f"ratio {self.ratio:g} is too large: |N| is at most 1e6")
+        return self
+
+
 class ActuatorSpec(_Strict):
     """A motor acting on ``joint`` (stator on the parent, rotor on the child). Optional
     limits for ``grmtool report``: ``peak_torque`` and ``continuous_torque`` (N m, the
@@ -293,6 +320,7 @@ class MechanismSpec(_Strict):
     links: dict[Name, LinkSpec]
     joints: dict[Name, JointSpec]
     gears: dict[Name, GearSpec] | None = None
+    reducers: dict[Name, ReducerSpec] | None = None
     actuators: dict[Name, ActuatorSpec]
     payload: PayloadSpec | None = None
     load: LoadSpec | None = None

@@ -150,3 +150,34 @@ class SizingSpec(_Strict):
     finish: Finish = "cut"
     mounting: Mounting = "commercial"
     reversal_threshold: Annotated[float, Field(allow_inf_nan=False, gt=0, le=1)] = 0.1
+
+
+class ReducerCatalogueSpec(_Strict):
+    """A reducer's catalogue data for ``grmtool report`` (docs/sizing.md, "Reducers"):
+    ``rated_torque`` (output, N m) at ``rated_input_speed`` (rad/s) for ``rated_life``
+    (h), which is an ``L10`` or ``L50`` life (``life_basis``; strain-wave makers state
+    L50, cycloidal makers L10); ``repeated_peak_torque`` (the start/stop limit),
+    ``momentary_peak_torque`` (the emergency limit), ``max_input_speed_average`` and
+    ``max_input_speed_peak`` (rad/s). Every key is optional; a check whose data is
+    missing is reported incomplete."""
+
+    rated_torque: Q("torque", gt=0) | None = None
+    rated_input_speed: Q("speed", gt=0) | None = None
+    rated_life: Q("time", gt=0) | None = None
+    life_basis: Literal["L10", "L50"] | None = None
+    repeated_peak_torque: Q("torque", gt=0) | None = None
+    momentary_peak_torque: Q("torque", gt=0) | None = None
+    max_input_speed_average: Q("speed", gt=0) | None = None
+    max_input_speed_peak: Q("speed", gt=0) | None = None
+    life_hours: Q("time", gt=0) | None = None
+
+    @model_validator(mode="after")
+    def _limits(self) -> "ReducerCatalogueSpec":
+        if (self.repeated_peak_torque is not None and self.momentary_peak_torque is not None
+                and self.momentary_peak_torque < self.repeated_peak_torque):
+            raise ValueError("momentary_peak_torque must be at least repeated_peak_torque"
+                             " (the emergency limit is the higher one)")
+        if (self.max_input_speed_average is not None and self.max_input_speed_peak is not None
+                and self.max_input_speed_peak < self.max_input_speed_average):
+            raise ValueError("max_input_speed_peak must be at least max_input_speed_average")
+        return self
