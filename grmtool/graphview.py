@@ -62,6 +62,12 @@ def graph_data(mech: Mechanism) -> dict:
             "contact_moved": float(np.linalg.norm(gs.contact_in_carrier[u] - gs.contact_typed[u])),
             "fundamental_circuit": list(topo.circuits[u]),
         }
+    rs = mech.reducers
+    reducers = {name: {"input": names[rs.link_in[r]], "output": names[rs.link_out[r]],
+                       "housing": names[rs.housing[r]], "kind": rs.kind[r] or None,
+                       "ratio": float(rs.ratio[r]),
+                       "fundamental_circuit": list(topo.circuits[gs.count + r])}
+                for r, name in enumerate(rs.names)}
     lines = [{"actuator": l.actuator, "links": list(l.links), "gear_pairs": list(l.gear_pairs),
               "level": l.level, "drives": list(l.drives)} for l in topo.lines]
     return {
@@ -72,6 +78,7 @@ def graph_data(mech: Mechanism) -> dict:
         "links": links,
         "joints": joints,
         "gear_pairs": pairs,
+        **({"reducers": reducers} if reducers else {}),
         "chain": list(names[: n + 1]),
         "primary_joints": list(mech.primary_joint_names),
         "actuators": list(mech.actuator_names),

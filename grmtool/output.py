@@ -59,6 +59,20 @@ def joint_columns(r: Results) -> dict[str, np.ndarray]:
     return out
 
 
+def reducer_columns(r: Results) -> dict[str, np.ndarray]:
+    """reducers.csv: per reducer its output and input torque (N m), input and output speed
+    relative to the housing (rad/s) and the housing reaction torque (N m); empty when the
+    mechanism has no reducers (then no reducers.csv is written)."""
+    if r.reducer_torque is None or not r.reducer_torque.names:
+        return {}
+    from .dynamics.reducers import REDUCER_FIELDS, reducer_table
+    rate = r.joint_rate if r.joint_rate is not None else np.full(
+        (r.samples, r.mechanism.n_joints), np.nan)
+    table = reducer_table(r.mechanism, r.reducer_torque.array, rate)
+    return {f"{name}.{key}": table[key][:, k] for k, name in enumerate(r.reducer_torque.names)
+            for key in REDUCER_FIELDS}
+
+
 def check_columns(r: Results) -> dict[str, np.ndarray]:
     return {"kinetic_energy": r.kinetic_energy, "potential_energy": r.potential_energy,
             "power_residual": r.power_residual, "axial_residual": r.axial_residual}
@@ -312,4 +326,19 @@ def read_analysis(folder: Path, mech) -> Results:
         power_residual=c["power_residual"], axial_residual=c["axial_residual"],
         joint_angle=stack("joints", [f"{j}.angle" for j in joints], (N, J)),
         joint_rate=stack("joints", [f"{j}.rate" for j in joints], (N, J)),
-        rates_derived=bool(summary_data.get("rates_derived", False)))
+        rates_derived=bool(summary_data.get("rates_derived", False)),
+        reducer_torque=_read_reducers(folder, mech, t))
+
+
+def _read_reducers(folder: Path, mech, t: np.ndarray):
+    """The reducers' output torques from reducers.csv (None without reducers)."""
+    from .results import Named
+    names = mech.reducers.names
+    if not names:
+        return None
+    path = _table_file(folder, "reducers")
+    tt, table = _read_table(path, [f"{n}.output_torque" for n in names])
+    if tt.shape != t.shape or np.any(tt != t):
+        raise OutputError("its t column differs from actuators.csv's", file=str(path), key="t")
+    return Named(names, np.column_stack([table[f"{n}.output_torque"] for n in names]), "N m",
+                 "reducer")

@@ -22,7 +22,7 @@ import numpy as np
 
 from .errors import OutputError
 from .output import (BEARING_FIELDS, MARKER, actuator_columns, bearing_columns, check_columns,
-                     gear_columns, joint_columns, staged_folder)
+                     gear_columns, joint_columns, reducer_columns, staged_folder)
 from .results import Results, concatenate
 
 TABLES = {
@@ -321,6 +321,7 @@ class AnalysisSink:
             self._write(name, r.t, names, block)
             if name in self._peaks:
                 self._peaks[name].add(r.t, names, block)
+        self._add_reducers(r)
         self._res["power"] = max(self._res["power"], float(np.abs(r.power_residual).max(initial=0)))
         self._res["power_rel_den"] = max(self._res["power_rel_den"],
                                          float(np.abs(r.motor_power.array).max(initial=0)))
@@ -333,6 +334,18 @@ class AnalysisSink:
             self._thin.add(r)
         if self.spectra is not None:
             self._spectra_add(r, bearing_cols)
+
+    def _add_reducers(self, r: Results) -> None:
+        """reducers.csv (a mechanism with reducers only), written with actuators.csv, and
+        the summary's "reducers" peaks."""
+        cols = reducer_columns(r)
+        if not cols:
+            return
+        names = list(cols)
+        block = np.array(list(cols.values())).reshape(len(names), r.samples)
+        if "actuators" in self.tables.tables:
+            self._write("reducers", r.t, names, block)
+        self._peaks.setdefault("reducers", _Peaks()).add(r.t, names, block)
 
     def _spectra_add(self, r: Results, bearing_cols) -> None:
         """The spectra of a chunk, in a background thread when there are threads to spare
@@ -382,6 +395,8 @@ class AnalysisSink:
             "units": {"torque": "N m", "speed": "rad/s", "power": "W", "force": "N",
                       "moment": "N m"},
         }
+        if "reducers" in self._peaks:
+            out["reducers"] = self._peaks["reducers"].result()
         if self._res["inconsistent"] is not None:
             out["residuals"]["sign_inconsistent_samples"] = self._res["inconsistent"]
         out["tables"] = self.tables.record()

@@ -49,6 +49,15 @@ def graph_tables(data: dict, console: Console) -> None:
             _row(t, name, "[" + ", ".join(f"{_clean(x):.6g}" for x in g["contact"]) + "]",
                  f"{moved:.3g}" if moved > 1e-6 else "0", " – ".join(g["fundamental_circuit"]))
         _print_table(console, t)
+    if data.get("reducers"):
+        t = Table(title="reducers (heavy edges): rotation of input = N × rotation of output,"
+                  " both relative to the housing (e_<reducer> = N)", title_justify="left")
+        for col in ("reducer", "input → output", "housing", "kind", "N", "fundamental circuit"):
+            _column(t, col, names=col in ("reducer", "housing"))
+        for name, r in data["reducers"].items():
+            _row(t, name, f"{r['input']} → {r['output']}", r["housing"], r["kind"] or "",
+                 f"{r['ratio']:+.6g}", " – ".join(r["fundamental_circuit"]))
+        _print_table(console, t)
     t = Table(title="structure matrix A (Q = Aᵀ Θ): rows primary joints, columns actuators",
               title_justify="left")
     t.add_column("", **_NAMES)
@@ -150,6 +159,17 @@ def analysis_summary(summary: dict, console: Console, verify: dict | None = None
             t.add_column(escape(col), justify="right")
         for p in list(dict.fromkeys(k.rsplit(".", 1)[0] for k in gears)):
             t.add_row(escape(p), *(_fmt(gears[f"{p}.{c}"]["peak"]) for c in ("tangential", "radial", "axial")))
+        console.print(t)
+    red = summary.get("reducers")
+    if red:
+        t = Table(title="reducers (peak |value|)", title_justify="left")
+        for col in ("reducer", "output torque [N m]", "input torque [N m]",
+                    "input speed [rad/s]", "housing torque [N m]"):
+            t.add_column(escape(col), justify="right")
+        for p in list(dict.fromkeys(k.rsplit(".", 1)[0] for k in red)):
+            t.add_row(escape(p), *(_fmt(red[f"{p}.{c}"]["peak"]) for c in
+                                   ("output_torque", "input_torque", "input_speed",
+                                    "housing_torque")))
         console.print(t)
     b = summary["bearings"]
     t = Table(title="bearings (peak)", title_justify="left")

@@ -5,8 +5,8 @@ rotor), ``output`` and ``housing``. Kinematically it is a gear pair with the hou
 carrier and a fixed signed ratio: (rotation of input rel. housing) = N (rotation of output
 rel. housing), each rotation measured about its link's own axis direction (as a gear's
 rotation relative to its carrier, docs/theory.md section 3), so it adds one row to the
-mesh conditions ``C`` with e = 1/N (output over input, like e_jk of a pair [j = input,
-k = output]).
+mesh conditions ``C`` as a pair [j = output, k = input] with e_jk = N (the structure
+matrix then shows the reducer's ratio as e_<name> = N, not as its inverse).
 
 Statically it is a torque triple about the common axis, no mesh point and no force: with
 the step-1 unknown ``tau`` (the torque on the output about its axis direction u_out) the
@@ -68,7 +68,7 @@ class ReducerSet:
 class Edges:
     """Gear pairs then reducers, as the kinematic edges of the graph (what the structure
     matrix, the transmission lines and the circuits see): ``ratio`` is e = rot(k rel c) /
-    rot(j rel c), for a reducer 1/N with j = input, k = output, c = housing."""
+    rot(j rel c), for a reducer N with j = output, k = input, c = housing."""
 
     names: tuple[str, ...]
     link_j: np.ndarray
@@ -83,10 +83,10 @@ class Edges:
 
 def edges(gs, rs: ReducerSet) -> Edges:
     return Edges(tuple(gs.names) + rs.names,
-                 np.concatenate([gs.link_j, rs.link_in]).astype(int),
-                 np.concatenate([gs.link_k, rs.link_out]).astype(int),
+                 np.concatenate([gs.link_j, rs.link_out]).astype(int),
+                 np.concatenate([gs.link_k, rs.link_in]).astype(int),
                  np.concatenate([gs.carrier, rs.housing]).astype(int),
-                 np.concatenate([gs.ratio, 1.0 / rs.ratio]))
+                 np.concatenate([gs.ratio, rs.ratio]))
 
 
 def _axis(ctx, path, parent, labels, joint_lines, housing: int, link: int, order, what: str):
@@ -114,8 +114,9 @@ def _axis(ctx, path, parent, labels, joint_lines, housing: int, link: int, order
 
 def compile_reducers(ctx, order: list[str], parent: np.ndarray, labels: list[int],
                      joint_lines: list[Line3], T: np.ndarray, scale: float):
-    """Check the reducers' configuration; return (ReducerSet, rows), rows[r] = (rel_in,
-    rel_out) joint -> ±1 coefficients of each rotation relative to the housing."""
+    """Check the reducers' configuration; return (ReducerSet, rows), rows[r] = (rel_out,
+    rel_in) joint -> ±1 coefficients of each rotation relative to the housing (the
+    reducer as an edge [j = output, k = input] of ratio N)."""
     spec = ctx.spec
     index = {name: i for i, name in enumerate(order)}
     names, rows, link_in, link_out, housing, kinds, ratios = [], [], [], [], [], [], []
@@ -141,7 +142,7 @@ def compile_reducers(ctx, order: list[str], parent: np.ndarray, labels: list[int
                            " coaxial (their joints' axes must be the same line)")
         Rh, oh = T[h][:3, :3], T[h][:3, 3]
         names.append(rname)
-        rows.append((rel_i, rel_o))
+        rows.append((rel_o, rel_i))
         link_in.append(i)
         link_out.append(o)
         housing.append(h)
@@ -153,7 +154,7 @@ def compile_reducers(ctx, order: list[str], parent: np.ndarray, labels: list[int
     r = len(names)
     J = len(joint_lines)
     rot = np.zeros((2, r, J))
-    for x, (rel_i, rel_o) in enumerate(rows):
+    for x, (rel_o, rel_i) in enumerate(rows):
         for side, rel in ((0, rel_i), (1, rel_o)):
             for j, c in rel.items():
                 rot[side, x, j] += c
