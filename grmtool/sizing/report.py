@@ -18,6 +18,7 @@ from . import config, loads as ld
 from .bearings import size_joint
 from .gears import PairGeometry, size_pair
 from .motors import inertia_ratio, size_motor
+from .reducers import merge_verdict, reducer_table, size_reducers
 
 VERSION = 1
 
@@ -158,7 +159,9 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
         histories["motors"][aname] = {"torque": results.motor_torque[aname],
                                       "speed": results.motor_speed[aname], "limits": limits}
 
+    reducers = size_reducers(spec, mech, results, sizing.life_hours)   # sizing/reducers.py
     status, parts, summary, incomplete = verdict(gears, bearings, motors, unsized)
+    status = merge_verdict(status, parts, summary, incomplete, reducers)
     data = {
         "grmtool": {"kind": "report", "version": VERSION},
         "mechanism": mech.name,
@@ -178,6 +181,7 @@ def build_report(spec: MechanismSpec, results: Results, *, lines: LineMap | None
         "gears": gears,
         "bearings": bearings,
         "motors": motors,
+        **({"reducers": reducers} if reducers else {}),
         "not_sized": {"bearings": unsized},
     }
     return Report(data=clean(data), histories=histories)
@@ -374,6 +378,9 @@ def tables(data: dict) -> list[dict]:
                             "samples outside envelope", "status"],
                 "rows": rows,
                 "notes": [f"{n}: {w}" for n, p in data["motors"].items() for w in p["warnings"]]})
+    red = reducer_table(data)           # a mechanism with reducers (sizing/reducers.py)
+    if red is not None:
+        out.append(red)
     return out
 
 

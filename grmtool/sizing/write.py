@@ -9,6 +9,7 @@ from pathlib import Path
 
 from ..output import REPORT_MARKER, staged_folder
 from .report import Report, bearing_details, gear_details, motor_details, tables
+from .reducers import reducer_details
 
 REPORT_FILES = ("report.md", REPORT_MARKER, "report.html")
 PLOT_PREFIX = "report_"
@@ -57,7 +58,7 @@ def markdown(report: Report, plots: list[str]) -> str:
     s = d["summary"]
     lines = [f"# Sizing report: {d['mechanism']}", ""]
     counts = "; ".join(f"{g}: " + ", ".join(f"{v} {k}" for k, v in s[g].items() if v)
-                       for g in ("gears", "bearings", "motors"))
+                       for g in ("gears", "bearings", "motors", "reducers") if g in s)
     lines += [f"Status: **{d['status']}** ({counts or 'nothing to size'})"
               + (f"; failing: {', '.join(s['failing'])}" if s["failing"] else ""), ""]
     if d.get("incomplete"):
@@ -82,7 +83,8 @@ def markdown(report: Report, plots: list[str]) -> str:
     plot_of = {p: p for p in plots}
     sections = {"gears": ("Gear pairs", gear_details, "report_gear_"),
                 "bearings": ("Bearings", bearing_details, "report_bearing_"),
-                "motors": ("Motors", motor_details, "report_motor_")}
+                "motors": ("Motors", motor_details, "report_motor_"),
+                "reducers": ("Reducers", reducer_details, "report_reducer_")}
     from .plots import safe_name
     for table in tables(d):
         title, details, prefix = sections[table["key"]]

@@ -346,6 +346,7 @@ def report_page(report, res=None) -> str:
     """The body of report.html: the report's data dict (what report.json is written from),
     its histories, and the Results (for the motor histories and the 3-D view; optional)."""
     from ..sizing.report import bearing_details, gear_details, motor_details, tables
+    from ..sizing.reducers import reducer_details
     d, h = report.data, report.histories
     page = _Page()
     status = report_status(d)
@@ -353,7 +354,7 @@ def report_page(report, res=None) -> str:
     page.add('<nav><a href="#gears">gear pairs</a><a href="#bearings">bearings</a>'
              '<a href="#motors">motors</a><a href="#view">3-D view</a>'
              '<a href="#inputs">inputs and settings</a></nav>')
-    groups = ("gears", "bearings", "motors")
+    groups = ("gears", "bearings", "motors", "reducers")
     counts = "; ".join(f"{g}: " + ", ".join(f"{v} {k}" for k, v in d["summary"][g].items() if v)
                        for g in groups if isinstance(d.get("summary", {}).get(g), dict))
     bad = []
@@ -369,7 +370,8 @@ def report_page(report, res=None) -> str:
         page.add(f'<p class="note">warning: {esc(w)}</p>')
     details = {"gears": ("Gear pairs", "gear pair", gear_details),
                "bearings": ("Bearings", "bearing of joint", bearing_details),
-               "motors": ("Motors", "motor", motor_details)}
+               "motors": ("Motors", "motor", motor_details),
+               "reducers": ("Reducers", "reducer", reducer_details)}
     t = h.get("t")
     for table in tables(d):
         key = table["key"]
