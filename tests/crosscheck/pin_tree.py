@@ -140,6 +140,24 @@ class Tree:
         r = np.asarray(point_world, dtype=float) - o
         fext[jid] = fext[jid] + pin.Force(R.T @ f, R.T @ np.cross(r, f))
 
+    def add_couple(self, fext: list, link: str, moment_world) -> None:
+        """Add a world-frame pure couple on ``link`` to ``fext`` (nothing on the base)."""
+        if link == self.base:
+            return
+        R = self.data.oMi[self.link_jid[link]].rotation
+        fext[self.link_jid[link]] = fext[self.link_jid[link]] + pin.Force(
+            np.zeros(3), R.T @ np.asarray(moment_world, dtype=float))
+
+    def reducer_axis(self, link: str, housing: str) -> np.ndarray:
+        """World direction of the axis ``link`` turns about relative to ``housing`` in a
+        reducer: the link's own joint's axis when the housing carries it, else (the housing
+        is carried by the link) the housing's joint's axis."""
+        joints = self.raw["joints"]
+        if joints[self.joint_of_link[link]]["parent"] == housing:
+            return self.axis_world(link)[1]
+        assert joints[self.joint_of_link[housing]]["parent"] == link, "not a reducer the test knows"
+        return self.axis_world(housing)[1]
+
     # ---- dynamics ----------------------------------------------------------------------
     def rnea(self, joint_names, q, v, a, fext=None) -> np.ndarray:
         """Tree joint torques (in joint_names order) for tree motion given per joint."""

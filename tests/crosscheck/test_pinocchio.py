@@ -287,6 +287,16 @@ def test_contact_forces_balance_tree(path, tmp_path):
             F = res.radial.array[s, u] * x + res.tangential.array[s, u] * y + res.axial.array[s, u] * z
             tree.add_point_force(fext, lj, F, p)
             tree.add_point_force(fext, lk, -F, p)
+        for r, (rname, red) in enumerate((raw.get("reducers") or {}).items()):
+            # output torque T about the output's axis, -T/N about the input's, and the
+            # reaction on the housing: the three sum to zero
+            T = res.reducer_torque.array[s, r]
+            u_out = tree.reducer_axis(red["output"], red["housing"])
+            u_in = tree.reducer_axis(red["input"], red["housing"])
+            m_out, m_in = T * u_out, -T / float(red["ratio"]) * u_in
+            tree.add_couple(fext, red["output"], m_out)
+            tree.add_couple(fext, red["input"], m_in)
+            tree.add_couple(fext, red["housing"], -(m_out + m_in))
         tau[s] = tree.rnea(mech.joint_names, q[s], v[s], a[s], fext)
         for jj, jname in enumerate(mech.joint_names):
             f = tree.data.f[tree.joint_id[jname]]
