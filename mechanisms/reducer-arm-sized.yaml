@@ -1,4 +1,4 @@
-# reducer-arm: a 3-dof arm (waist, shoulder, elbow) whose shoulder and elbow are driven
+# reducer-arm-sized: a 3-dof arm (waist, shoulder, elbow) whose shoulder and elbow are driven
 # through strain-wave reducers and whose waist is driven through a cycloidal reducer, with
 # a two-motor bevel-gear differential wrist (pitch and roll). All ratings below are for
 # HYPOTHETICAL reducers, bearings and motors (catalogue-like numbers, not a product).
@@ -22,7 +22,7 @@
 #
 # Trajectory: reducer-arm-pick.csv, a pick move (quintic, 0.8 s out, 0.4 s dwell, 0.8 s
 # back, 0.4 s dwell; every joint returns to its start).
-name: reducer-arm
+name: reducer-arm-sized
 description: 3-dof arm with strain-wave reducers at shoulder and elbow, a cycloidal waist and a bevel-gear differential wrist
 angle_unit: deg
 gravity: [0, 0, -9.81]
