@@ -127,7 +127,8 @@ def test_power_balance_by_energy_rate(path, tmp_path):
 def _outputs(r):
     return {"motor_torque": r.motor_torque.array, "tangential": r.tangential.array,
             "radial": r.radial.array, "axial": r.axial.array,
-            "joint_force": r.joint_force, "joint_moment": r.joint_moment}
+            "joint_force": r.joint_force, "joint_moment": r.joint_moment,
+            **({"reducer_torque": r.reducer_torque.array} if r.reducer_torque is not None else {})}
 
 
 def _zero_crossings(mech, raw, theta, theta_d, theta_dd, ef, em):
