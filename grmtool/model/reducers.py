@@ -129,7 +129,7 @@ def compile_reducers(ctx, order: list[str], parent: np.ndarray, labels: list[int
                                + ", ".join(order))
         i, o, h = index[red.input], index[red.output], index[red.housing]
         if len({i, o, h}) < 3:
-            key = "output" if o in (i, h) else "housing"
+            key = "housing" if h in (i, o) else "output"
             raise ctx.fail(base + (key,), "a reducer joins three different links: input,"
                            " output and housing")
         axis_i, rel_i = _axis(ctx, base + ("input",), parent, labels, joint_lines, h, i, order,

@@ -212,6 +212,17 @@ class GearSpec(_Strict):
     factors: GearFactorsSpec | None = None
 
 
+def _reducer_ratio(value) -> float:
+    value = float(value)
+    if abs(value) <= 1.0:
+        raise ValueError(f"ratio {value:g}: a reducer's ratio N has |N| > 1 (input turns N"
+                         " times the output, relative to the housing; the sign says whether"
+                         " they turn the same way)")
+    if abs(value) > 1e6:
+        raise ValueError(f"ratio {value:g} is too large: |N| is at most 1e6")
+    return value
+
+
 class ReducerSpec(_Strict):
     """A compact reducer (strain-wave or cycloidal gearbox) between ``input`` (the wave
     generator or input shaft, carrying the motor's rotor) and ``output``, both turning
@@ -224,19 +235,9 @@ class ReducerSpec(_Strict):
     input: Name
     output: Name
     housing: Name
-    ratio: Finite
+    ratio: Annotated[float, Field(allow_inf_nan=False), AfterValidator(_reducer_ratio)]
     kind: Literal["strain_wave", "cycloidal"] | None = None
     catalogue: ReducerCatalogueSpec | None = None
-
-    @model_validator(mode="after")
-    def _ratio(self) -> "ReducerSpec":
-        if abs(self.ratio) <= 1.0:
-            raise ValueError(f"ratio {self.ratio:g}: a reducer's ratio N has |N| > 1 (input"
-                             " turns N times the output, relative to the housing; the sign"
-                             " says whether they turn the same way)")
-        if abs(self.ratio) > 1e6:
-            raise ValueError(f"ratio {self.ratio:g} is too large: |N| is at most 1e6")
-        return self
 
 
 class ActuatorSpec(_Strict):

@@ -954,6 +954,64 @@ CASES: list[Case] = [
          args=_motion_args, commands=("trajectory",)),
 ]
 
+# ---------------------------------------------------------------- reducers (issue 19)
+REDUCER_ARM = PAPER.parent / "reducer-arm-sized.yaml"
+REDUCER_TEXT = REDUCER_ARM.read_text(encoding="utf-8")
+
+
+def _reducer_text(*pairs):
+    return _text("mech.yaml", mutate(REDUCER_TEXT, *pairs))
+
+
+CASES += [
+    Case("reducer-unknown-link", MECH,
+         _reducer_text(("{input: wg_elbow, output: forearm", "{input: wg_elbw, output: forearm")),
+         "reducers.elbow_hd.input", "{input: wg_elbw", ("'wg_elbw' is not a link; links are:",),
+         "A reducer names a link that does not exist (a typo).", "Fix the name."),
+    Case("reducer-three-links", MECH,
+         _reducer_text(("output: forearm, housing: upper_arm", "output: forearm, housing: forearm")),
+         "reducers.elbow_hd.housing", "housing: forearm",
+         ("a reducer joins three different links: input, output and housing",),
+         "A reducer whose housing is its input or output link.",
+         "Name the link the reducer's housing is fixed to (the one that carries both joints)."),
+    Case("reducer-ratio", MECH, _reducer_text(("ratio: -80,", "ratio: 1,")),
+         "reducers.elbow_hd.ratio", "ratio: 1,",
+         ("ratio 1: a reducer's ratio N has |N| > 1",),
+         "A reducer ratio of magnitude 1 or less (a typo, or the inverse N of the output"
+         " over the input).", "Give N = input turns per output turn, relative to the"
+         " housing, with its sign."),
+    Case("reducer-not-coaxial", MECH,
+         _reducer_text(("{input: wg_elbow, output: forearm", "{input: wg_shoulder, output: forearm")),
+         "reducers.elbow_hd.output", "{input: wg_shoulder, output: forearm",
+         ("the output 'forearm' does not turn about the input 'wg_shoulder''s axis: a"
+          " reducer's input and output are coaxial",),
+         "A reducer whose input and output turn about different lines.",
+         "Pivot the input (wave generator, input shaft) on the housing about the output's"
+         " joint axis."),
+    Case("reducer-axis-not-fixed", MECH,
+         _reducer_text(("{input: wg_elbow, output: forearm, housing: upper_arm",
+                        "{input: wg_elbow, output: forearm, housing: column")),
+         "reducers.elbow_hd.input", "output: forearm, housing: column",
+         ("does not turn relative to the housing 'column' about one axis",),
+         "A housing that does not carry the reducer's joints: a joint on the path from it"
+         " to the input or output turns about another axis.",
+         "Name the link that carries the input's and the output's joints."),
+    Case("reducer-catalogue-limits", MECH,
+         _reducer_text(("momentary_peak_torque: 127,", "momentary_peak_torque: 70,")),
+         "reducers.elbow_hd.catalogue", "catalogue: {rated_torque: 29,",
+         ("momentary_peak_torque must be at least repeated_peak_torque",),
+         "A catalogue whose momentary (emergency) limit is below its repeated-peak limit"
+         " (the two swapped).", "Copy both limits from the catalogue again."),
+    Case("reducer-compiled-engine", CMD, lambda folder: None, "--engine", None,
+         ("engine 'generated' cannot run mechanism 'reducer-arm-sized': its reducers",
+          "run on the numpy engine only; use --engine numpy (or auto)"),
+         "A compiled engine asked for a mechanism with reducers; the compiled kernels have no"
+         " reducer yet.", "Drop --engine, or use --engine numpy.",
+         args=_cmd("analyze", REDUCER_ARM, str(PAPER.parent / "reducer-arm-pick.csv"), "--out",
+                   "{out}", "--engine", "generated")),
+]
+
+
 
 def _folder(path: Path) -> Path:
     path.mkdir()
