@@ -100,3 +100,19 @@ def test_report_page_renders_every_plot(chromium, tmp_path):
     assert pg.plots == 4 + 7 + 3 * 2 + 1               # gears, bearings, motors (2 each), 3-D
     _assert_every_plot_rendered(pg)
     pg.page.locator(".verdict").screenshot(path=str(tmp_path / "verdict.png"))
+
+
+def test_report_page_with_reducers(chromium, tmp_path):
+    """The shipped reducer arm: the report page shows the reducers' section and table,
+    every plot renders, no console errors."""
+    arm = ROOT / "mechanisms" / "reducer-arm-sized.yaml"
+    traj = every_nth(ROOT / "mechanisms" / "reducer-arm-pick.csv", tmp_path, 10)
+    reported("report", arm, traj, "--out", tmp_path / "r")
+    pg = OpenPage(chromium, tmp_path / "r" / "report.html")
+    assert pg.errors == []
+    assert foreign_requests(pg.requests) == []
+    assert pg.page.locator("h2#reducers").count() == 1
+    text = pg.page.locator("body").inner_text()
+    for name in ("waist_rv", "shoulder_hd", "elbow_hd"):
+        assert f"reducer {name}" in text
+    _assert_every_plot_rendered(pg)
