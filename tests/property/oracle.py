@@ -55,6 +55,17 @@ def tree_kinematics(tree: Tree) -> tuple[list[str], np.ndarray, np.ndarray, floa
         Mc = tree.link_placement(g["carrier"])
         p = Mc.act(np.asarray(g["contact"], dtype=float))
         rows.append((_point_jacobian(tree, a, p) - _point_jacobian(tree, b, p))[:, idx])
+    for r in (raw.get("reducers") or {}).values():
+        # (w_in - w_h) . u_in = N (w_out - w_h) . u_out, angular Jacobians in the world
+        def w(link):
+            if link == tree.base:
+                return np.zeros(tree.model.nv)
+            return pin.getJointJacobian(tree.model, tree.data, tree.link_jid[link],
+                                        pin.ReferenceFrame.WORLD)[3:]
+        u_in, u_out = (tree.reducer_axis(r[k], r["housing"]) for k in ("input", "output"))
+        h = w(r["housing"])
+        row = u_in @ (w(r["input"]) - h) - float(r["ratio"]) * (u_out @ (w(r["output"]) - h))
+        rows.append(row[None, idx])
     if rows:
         C = np.vstack(rows)
         Cp, Cs = C[:, :n], C[:, n:]

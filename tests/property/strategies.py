@@ -525,7 +525,12 @@ def _train(draw, b: _Builder, tag: str, target: str, k: int, levels: int,
 
 
 @st.composite
-def mechanisms(draw, max_n: int = 6) -> Case:
+def mechanisms(draw, max_n: int = 6, reducers: bool = False) -> Case:
+    """``reducers``: also draw the ``reducer`` drive (off by default, so that the draws
+    of the other property tests stay what they were): a motor on a secondary input link
+    coaxial with joint i, pivoted on link i-1 (the housing; output link i) or on link i
+    (the housing rides on the output side; output link i-1), with a signed ratio
+    1.5 <= |N| <= 150 and a random kind."""
     n = draw(st.integers(1, max_n))
     unit_name = draw(st.sampled_from(["deg", "rad"]))
     to_file = (lambda x: x / DEG) if unit_name == "deg" else (lambda x: x)
@@ -547,9 +552,11 @@ def mechanisms(draw, max_n: int = 6) -> Case:
     b = _Builder(draw, T)
     actuators: dict = {}
     modes = []
+    reducer_specs: dict = {}
     i = 1
     while i <= n:
-        mode = draw(st.sampled_from(["direct", "forward", "forward", "reverse", "differential"]))
+        mode = draw(st.sampled_from(["direct", "forward", "forward", "reverse", "differential"]
+                                    + (["reducer", "reducer"] if reducers else [])))
         if mode == "differential" and i == n:
             mode = "forward"
         modes.append(mode)
@@ -557,6 +564,16 @@ def mechanisms(draw, max_n: int = 6) -> Case:
         tag = f"d{i}"
         if mode == "direct":
             actuators[f"M{i}"] = {"joint": f"q{i}"}
+        elif mode == "reducer":
+            host = draw(st.sampled_from([i - 1, i - 1, i]))
+            name = b.coaxial_secondary(f"{tag}_in", i, host)
+            output = chain[i] if host == i - 1 else chain[i - 1]
+            ratio = draw(fl(1.5, 150.0)) * (1.0 if draw(st.booleans()) else -1.0)
+            reducer_specs[f"r{i}"] = {"input": name, "output": output, "housing": chain[host],
+                                      "ratio": ratio,
+                                      "kind": draw(st.sampled_from(["strain_wave", "cycloidal"]))}
+            actuators[f"M{i}"] = {"joint": f"j_{name}"}
+            b.count("reducer_outboard_housing" if host == i else "reducer")
         elif mode == "reverse":
             k_idl = draw(st.integers(0, 2))
             b.segment(tag, i, None, (chain[i - 1], b.Z(i)), k_idl, f"{tag}_in")
@@ -617,7 +634,8 @@ def mechanisms(draw, max_n: int = 6) -> Case:
         assume(max(abs(a), abs(d)) <= 10.0)
         Tj = T[s.host] @ dh_transform(theta, d, a, alpha)
         contacts = [m.contact for m in b.meshes if s.name in (m.gear_a, m.gear_b)]
-        t0 = float(np.mean([np.dot(c - Tj[:3, 3], Tj[:3, 2]) for c in contacts]))
+        t0 = (float(np.mean([np.dot(c - Tj[:3, 3], Tj[:3, 2]) for c in contacts]))
+              if contacts else 0.0)            # a reducer's input has no mesh
         far = abs(t0) > 0.5
         if far:
             b.count("secondary_frame_far_from_gears")
@@ -658,6 +676,8 @@ def mechanisms(draw, max_n: int = 6) -> Case:
         raw["gravity"] = [0.0, 0.0, 0.0]
     if gears or draw(st.booleans()):
         raw["gears"] = gears
+    if reducer_specs:
+        raw["reducers"] = reducer_specs
     raw["actuators"] = actuators
     if draw(st.booleans()):
         raw["payload"] = {"mass": draw(fl(0.0, 3.0)),

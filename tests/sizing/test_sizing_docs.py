@@ -90,3 +90,31 @@ def test_moment_bearing_table():
         assert f"| {e:g} |" in line and f"Y = {y1:.2f}" in line and f"X = {x2:.2f}" in line
         assert f"+ {y0:.2f} F_a" in line
     assert np.isclose(B.life_exponent("crossed-roller"), 10 / 3)
+
+
+def test_reducer_worked_example():
+    """The worked example of docs/sizing.md "Reducers", computed by the code."""
+    import math
+    from grmtool.schema.sizing import ReducerCatalogueSpec
+    from grmtool.sizing.reducers import size_reducer
+    rpm = math.pi / 30
+    cat = ReducerCatalogueSpec(rated_torque=40.0, rated_input_speed=2000 * rpm, rated_life=7000.0,
+                               life_basis="L50", repeated_peak_torque=82.0,
+                               momentary_peak_torque=147.0, max_input_speed_average=3500 * rpm,
+                               max_input_speed_peak=6000 * rpm)
+    t = np.linspace(0.0, 3.0, 30001)
+    speed = np.where(t < 2.0, 1.5, 0.0)
+    torque = np.where(t < 0.5, 45.0, np.where(t < 1.5, 20.0, np.where(t < 2.0, -30.0, 0.0)))
+    p = size_reducer("hw20", "strain_wave", -80.0, cat, 20000.0, "sizing.life_hours", t, torque,
+                     np.minimum(t, 2.0) * 1.5, speed, -80.0 * speed)
+    section = DOC[DOC.index("**Worked example** (a hypothetical strain-wave"):]
+    for value, text in ((p["torque"]["average"], "**32.25 N m**"),
+                        (p["input_speed"]["average"] / rpm, "**763.9 rpm**"),
+                        (p["input_speed"]["peak"] / rpm, "**1146 rpm**"),
+                        (p["torque"]["peak"], "**45 N m**"),
+                        (p["life_hours"], "**3.498e4 h**"),
+                        (p["required_rated_torque"], "**33.20 N m**")):
+        shown = float(text.strip("*").split()[0])
+        assert text in section
+        assert value == pytest.approx(shown, rel=5e-4), (text, value)
+    assert p["status"] == "pass"
