@@ -153,7 +153,7 @@ class Tree:
         reducer: the link's own joint's axis when the housing carries it, else (the housing
         is carried by the link) the housing's joint's axis."""
         joints = self.raw["joints"]
-        if joints[self.joint_of_link[link]]["parent"] == housing:
+        if link != self.base and joints[self.joint_of_link[link]]["parent"] == housing:
             return self.axis_world(link)[1]
         assert joints[self.joint_of_link[housing]]["parent"] == link, "not a reducer the test knows"
         return self.axis_world(housing)[1]
