@@ -52,6 +52,9 @@ def pick_engine(mech: Mechanism, samples: int, has_load_force: bool = False,
     ``samples`` (of the whole run) pay its compile back, else "numpy" (no numba imported).
     """
     check_engine(method, engine)
+    if mech.reducers.count:         # reducers: the numpy engine only (dynamics/reducers.py)
+        from ..dynamics.reducers import engine_for
+        return engine_for(mech, engine)
     if engine != "auto":
         return engine
     from ..dynamics import generated

@@ -140,6 +140,30 @@ class ActuatorPart:
 
 
 @dataclass(frozen=True)
+class ReducerCataloguePart:
+    """A reducer's catalogue data as given (SI: N m, rad/s, h); ``life_basis`` L10/L50."""
+
+    rated_torque: float | None
+    rated_input_speed: float | None
+    rated_life: float | None
+    life_basis: str | None
+    repeated_peak_torque: float | None
+    momentary_peak_torque: float | None
+    max_input_speed_average: float | None
+    max_input_speed_peak: float | None
+    life_hours: float | None
+
+
+@dataclass(frozen=True)
+class ReducerPart:
+    """A reducer's sizing keys: its ``kind`` (the life exponent) and ``catalogue``."""
+
+    name: str
+    kind: str | None
+    catalogue: ReducerCataloguePart | None
+
+
+@dataclass(frozen=True)
 class SizingDefaults:
     """The file-level ``sizing:`` settings (the schema's defaults where not given);
     ``given``: the keys the file sets."""
@@ -173,6 +197,10 @@ class SizingPart:
     gears: tuple[GearPart, ...]          # in the file's order
     bearings: tuple[BearingPart, ...]    # joints with a bearing block, file order
     actuators: tuple[ActuatorPart, ...]  # in the file's order
+    reducers: tuple[ReducerPart, ...] = ()   # in the file's order
+
+    def reducer(self, name: str) -> ReducerPart:
+        return next(r for r in self.reducers if r.name == name)
 
     def gear(self, name: str) -> GearPart:
         return next(g for g in self.gears if g.name == name)
@@ -244,8 +272,13 @@ def build_sizing_part(spec: MechanismSpec, lines: LineMap | None = None,
             single=None if b.single is None else radial(b.single, *base, "single")))
     actuators = tuple(copy_fields(ActuatorPart, a, name=name)
                       for name, a in spec.actuators.items())
+    reducers = tuple(
+        ReducerPart(name=name, kind=r.kind,
+                    catalogue=(None if r.catalogue is None
+                               else copy_fields(ReducerCataloguePart, r.catalogue)))
+        for name, r in (getattr(spec, "reducers", None) or {}).items())
     return SizingPart(file=file, defaults=defaults, gears=gears, bearings=tuple(bearings),
-                      actuators=actuators)
+                      actuators=actuators, reducers=reducers)
 
 
 def compiled_parts(spec: MechanismSpec, lines: LineMap | None = None,

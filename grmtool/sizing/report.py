@@ -20,6 +20,7 @@ from .gears import PairGeometry, size_pair
 from .motors import inertia_ratio, size_motor
 from .report_text import bearing_details, gear_details, motor_details, tables  # noqa: F401
 from .verdict import EXIT_CODES, status_line, verdict  # noqa: F401
+from .reducers import merge_verdict, size_reducers
 
 VERSION = 1
 
@@ -160,7 +161,9 @@ def build_report(results: Results, *, inputs: dict | None = None) -> Report:
         histories["motors"][aname] = {"torque": results.motor_torque[aname],
                                       "speed": results.motor_speed[aname], "limits": limits}
 
+    reducers = size_reducers(mech, results, sizing.life_hours)   # sizing/reducers.py
     status, parts, summary, incomplete = verdict(gears, bearings, motors, unsized)
+    status = merge_verdict(status, parts, summary, incomplete, reducers)
     data = {
         "grmtool": {"kind": "report", "version": VERSION},
         "mechanism": mech.name,
@@ -180,6 +183,7 @@ def build_report(results: Results, *, inputs: dict | None = None) -> Report:
         "gears": gears,
         "bearings": bearings,
         "motors": motors,
+        **({"reducers": reducers} if reducers else {}),
         "not_sized": {"bearings": unsized},
     }
     return Report(data=clean(data), histories=histories)

@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import math
 
+from .reducers import reducer_table
+
 
 def _g(x, scale: float = 1.0, digits: int = 4) -> str:
     """A number for a table cell; None is '∞' for a life or safety, '—' elsewhere."""
@@ -106,6 +108,9 @@ def tables(data: dict) -> list[dict]:
                             "samples outside envelope", "status"],
                 "rows": rows,
                 "notes": [f"{n}: {w}" for n, p in data["motors"].items() for w in p["warnings"]]})
+    red = reducer_table(data)           # a mechanism with reducers (sizing/reducers.py)
+    if red is not None:
+        out.append(red)
     return out
 
 
