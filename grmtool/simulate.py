@@ -75,10 +75,9 @@ def _limits(mech: Mechanism) -> tuple[np.ndarray, np.ndarray]:
     """(peak torque, max speed) per actuator, inf where the file gives none."""
     peak = np.full(mech.n_actuators, np.inf)
     speed = np.full(mech.n_actuators, np.inf)
-    spec = getattr(mech, "spec", None)
-    acts = getattr(spec, "actuators", None) or {}
+    sizing = mech.sizing
     for a, name in enumerate(mech.actuator_names):
-        act = acts.get(name)
+        act = sizing.actuator(name) if sizing is not None else None
         if act is None:
             continue
         if act.peak_torque is not None:
