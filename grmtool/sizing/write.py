@@ -110,7 +110,7 @@ def _write(report: Report, folder: Path, plots: bool, results=None) -> list[str]
         from .plots import report_plots
         written = report_plots(report, folder)
         from ..view.reports import write_report_html
-        write_report_html(report, folder, results)
+        write_report_html(report, folder, results, METHODS)
     data = dict(report.data)
     data["plots"] = written
     (folder / REPORT_MARKER).write_text(json.dumps(data, indent=2, allow_nan=False))

@@ -342,9 +342,11 @@ def _motor_fig(hist, name) -> dict:
         "height": 380, "margin": {"l": 70, "r": 20, "t": 40, "b": 50}, "plot_bgcolor": "white"}}
 
 
-def report_page(report, res=None) -> str:
+def report_page(report, res=None, methods: str = "") -> str:
     """The body of report.html: the report's data dict (what report.json is written from),
-    its histories, and the Results (for the motor histories and the 3-D view; optional)."""
+    its histories, and the Results (for the motor histories and the 3-D view; optional);
+    ``methods``: the text of its "Methods" section (the writer's, sizing/write.py
+    ``METHODS``: passed in, so that this page does not import its writer)."""
     from ..sizing.report import bearing_details, gear_details, motor_details, tables
     d, h = report.data, report.histories
     page = _Page()
@@ -410,13 +412,12 @@ def report_page(report, res=None) -> str:
     page.add("<h3>Settings (<code>sizing</code> of the mechanism file, or defaults)</h3>")
     page.add(_table(["key", "value", "source"],
                     [[k, str(v.get("value")), v.get("source", "")] for k, v in d.get("settings", {}).items()]))
-    from ..sizing.write import METHODS
-    page.add("<h2>Methods</h2><pre style=\"white-space:pre-wrap\">" + esc(METHODS) + "</pre>")
+    page.add("<h2>Methods</h2><pre style=\"white-space:pre-wrap\">" + esc(methods) + "</pre>")
     return page.html()
 
 
-def write_report_html(report, folder: Path, res=None) -> str:
+def write_report_html(report, folder: Path, res=None, methods: str = "") -> str:
     """Write report.html into ``folder``; returns its name."""
-    body = report_page(report, res)
+    body = report_page(report, res, methods)
     write_page(Path(folder) / "report.html", f"report: {report.data.get('mechanism', '')}", body)
     return "report.html"
