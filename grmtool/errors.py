@@ -1,6 +1,8 @@
 """Plain exception types carrying where a problem is (file, key path, line).
 
-The CLI maps every :class:`GrmError` to one line on stderr and exit code 2.
+The CLI maps every :class:`GrmError` to one line on stderr and exit code 2. This module
+stays at the root of the package, in no layer's folder: every layer raises these types,
+and it imports nothing of grmtool.
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """What the command modules share: the error mapping, the console, the choices.
 
-app.py registers the command modules (sweep_cmd, simulate_cmd, interop_cmd); they and
-app.py import this module, so no command module imports app.py back.
+app.py registers the command modules (``*_cmd.py``, each with a ``register(app)``); they
+and app.py import this module, so no command module imports app.py back.
 """
 from __future__ import annotations
 
@@ -45,9 +45,34 @@ def _user_errors(fn):
 EngineChoice = Enum("EngineChoice", {e: e for e in _ENGINES}, type=str)
 
 
+ENGINE_HELP = ("Engine of the two-step method: auto (the numpy reference for short runs, the"
+               " mechanism's compiled kernel once it pays back or is cached), generated,"
+               " compiled or numpy.")
+
+
 class AngleUnit(str, Enum):
     rad = "rad"
     deg = "deg"
+
+
+class MethodChoice(str, Enum):
+    two_step = "two-step"
+    simultaneous = "simultaneous"
+
+
+class Space(str, Enum):
+    joints = "joints"
+    actuators = "actuators"
+
+
+class TableFormat(str, Enum):
+    csv = "csv"
+    parquet = "parquet"
+
+
+class Profile(str, Enum):
+    quintic = "quintic"
+    trapezoid = "trapezoid"
 
 
 def _console(stderr: bool = False):

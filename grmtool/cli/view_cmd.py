@@ -1,7 +1,28 @@
-"""``grmtool view``: one call into :mod:`grmtool.view`; returns the lines to print."""
+"""``grmtool view``: one call into :mod:`grmtool.view` (:func:`run_view` returns the lines
+to print)."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+
+from .common import AngleUnit, Space, _console, _user_errors
+
+
+def view(
+    mechanism: Annotated[Path, typer.Argument(help="Mechanism file (YAML).")],
+    trajectory: Annotated[Optional[Path], typer.Argument(help="Trajectory file (CSV or Parquet): a time slider moves the mechanism.")] = None,
+    out: Annotated[Optional[Path], typer.Option("--out", help="HTML page to write (self-contained, works offline).")] = None,
+    png: Annotated[Optional[Path], typer.Option("--png", help="Draw the home pose to this PNG file.")] = None,
+    angle_unit: Annotated[AngleUnit, typer.Option(help="Unit of the angle columns of the trajectory.")] = AngleUnit.rad,
+    space: Annotated[Space, typer.Option(help="Columns are primary joints, or actuators (Θ = A⁻ᵀ Q).")] = Space.joints,
+    frames: Annotated[int, typer.Option("--frames", min=2, max=1000, help="Poses shown on the slider (display only).")] = 120,
+):
+    """Show the mechanism in 3-D from its own kinematics: links, joint axes, gears at their
+    pitch radii, pitch points, motors; with a trajectory, a time slider and play button."""
+    for line in run_view(mechanism, trajectory, out, png, angle_unit.value, space.value, frames):
+        _console().print(line, markup=False, soft_wrap=True)
 
 
 def run_view(mechanism: Path, trajectory: Path | None, out: Path | None, png: Path | None,
@@ -33,3 +54,8 @@ def run_view(mechanism: Path, trajectory: Path | None, out: Path | None, png: Pa
         write_view_png(mech, png)
         lines.append(f"home pose drawn to {png}")
     return lines
+
+
+def register(app: typer.Typer) -> None:
+    """Add the ``view`` command to ``app``."""
+    app.command()(_user_errors(view))

@@ -109,7 +109,7 @@ def _write(report: Report, folder: Path, plots: bool, results=None) -> list[str]
     if plots:
         from .plots import report_plots
         written = report_plots(report, folder)
-        from ..view.reports import write_report_html
+        from ..view.report_page import write_report_html
         write_report_html(report, folder, results, METHODS)
     data = dict(report.data)
     data["plots"] = written

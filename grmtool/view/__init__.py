@@ -1,6 +1,6 @@
 """Seeing a mechanism: the 3-D view (:func:`view_figure`), its page (:func:`write_view`),
 a static picture of the home pose (:func:`write_view_png`) and the HTML pages of
-``analyze`` and ``report`` (:mod:`grmtool.view.reports`).
+``analyze`` and ``report`` (:mod:`grmtool.view.reports`, :mod:`grmtool.view.report_page`).
 
 plotly is imported only when a page is written; matplotlib only when a PNG is drawn.
 """

@@ -185,7 +185,7 @@ def test_report_page_takes_a_top_level_status_and_incomplete_reasons(sized_repor
     or a top-level ``status`` (pass / fail / incomplete); a part's reasons of fail and
     incomplete are listed in the verdict."""
     from grmtool.sizing.report import Report
-    from grmtool.view.reports import report_page, report_status
+    from grmtool.view.report_page import report_page, report_status
     data = json.loads((sized_report / "report.json").read_text())
     # the top-level status wins (the shipped sized file is rated in full: pass)
     assert report_status(data) == data["status"] == "pass"
