@@ -41,9 +41,6 @@ KNOWN = [
     ("grmtool.dynamics.parallel", "grmtool.analysis.api"),
     # sweep/spec <-> sweep/variants: removed by the model branch (issue 13c)
     ("grmtool.sweep.variants", "grmtool.sweep.spec"),
-    # output <-> sink: removed by the pipeline branch (issue 13b)
-    ("grmtool.output", "grmtool.sink"),
-    ("grmtool.output.tables", "grmtool.output.sink"),
 ]
 
 #: Imports against the layers that are not removed yet (module, imported module), by name
