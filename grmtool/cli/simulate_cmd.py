@@ -69,7 +69,8 @@ def simulate(
     from .. import load_mechanism
     from ..errors import TrajectoryError
     from ..output import check_target
-    from ..simulate import read_torque_csv, simulate_torques, simulate_tracking, write_simulation
+    from ..simulate import read_torque_csv, simulate_torques, simulate_tracking
+    from ..simulation_folder import write_simulation
     if (torques is None) == (track is None):
         raise TrajectoryError("give exactly one of --torques (motor torques to integrate) and"
                               " --track (a trajectory to follow)", key="--torques")

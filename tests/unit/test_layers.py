@@ -20,6 +20,7 @@ ROOT_LAYER = {
     "sink": "output", "output": "output", "spectra": "output", "streamstats": "output",
     "plots": "view", "graphview": "view", "docgen": "schema",
     "parallel": "dynamics", "simulate": "dynamics", "mixture": "trajectory",
+    "simulation_folder": "output",
     "errors": "errors", "__init__": "grmtool",
 }
 
@@ -50,10 +51,6 @@ KNOWN_LAYER = [
     # cache_dir, through dynamics/generated.py): the cache folder's setting wants a
     # module below the schema (kernel branch, issue 13a, owns kernelcache.py)
     ("grmtool.schema.units", "grmtool.dynamics.generated"),
-    # simulate.write_simulation writes its folder through output's staged_folder: the
-    # writer belongs in the output layer (simulate.py has no owner this round)
-    ("grmtool.simulate", "grmtool.output"),
-    ("grmtool.dynamics.simulate", "grmtool.output.tables"),
 ]
 
 
