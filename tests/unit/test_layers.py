@@ -16,7 +16,7 @@ PKG_DIR = Path(__file__).resolve().parents[2] / "grmtool"
 
 #: root modules and the layer they belong to (errors: every layer raises its types)
 ROOT_LAYER = {
-    "analysis": "analysis", "results": "analysis", "fingerprint": "analysis",
+    "analysis": "analysis", "results": "analysis", "fingerprint": "model",
     "sink": "output", "output": "output", "spectra": "output", "streamstats": "output",
     "plots": "view", "graphview": "view", "docgen": "schema",
     "parallel": "dynamics", "simulate": "dynamics", "mixture": "trajectory",
@@ -84,6 +84,8 @@ def _imports(name: str, path: Path, modules) -> set[str]:
                 base = f"{base}.{node.module}" if node.module else base
             else:
                 base = node.module or ""
+            if base == "grmtool" and all(a.name == "__version__" for a in node.names):
+                continue        # the version string of the package's root: no layer
             for a in node.names:
                 if f"{base}.{a.name}" in modules:
                     found.add(f"{base}.{a.name}")
