@@ -35,6 +35,7 @@ class Loads:
     motor_torque: np.ndarray
     joint_force: np.ndarray
     joint_moment: np.ndarray
+    friction: object | None = None    # dynamics.friction.FrictionLoads when the model has friction
 
 
 def subtree_sum(parent: np.ndarray, per_link: np.ndarray) -> np.ndarray:
@@ -109,6 +110,11 @@ def two_step(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star: np
     m = mech.gears.count
     force0, moment0 = applied_wrench_about_origin(mech, motion, f_star, n_star, load_force,
                                                   load_moment)
+    if mech.has_friction:               # friction hook: the fixed point of both steps
+        from .friction import two_step_with_friction
+        t, xi, f_local, n_local, mesh_local, fr = two_step_with_friction(mech, motion, force0,
+                                                                         moment0)
+        return Loads(t, mesh_local, xi, f_local, n_local, fr)
     x = solve_step1(mech, step1_rhs(mech, motion, force0, moment0))
     t, xi = x[:, :m], x[:, m:]
     f_local, n_local, mesh_local = reactions(mech, motion, force0, moment0, t, xi)

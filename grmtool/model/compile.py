@@ -13,6 +13,7 @@ from ..schema import LineMap, MechanismSpec, key_path
 from . import solve_order as so
 from .frames import (axis_frame, dh_origin_in_child, dh_rotation, dh_transform,
                      homogeneous, inverse_transform, rot_x, rot_z, rpy_matrix)
+from .friction import build_friction
 from .gearing import GeometryError, mesh_geometry
 from .mechanism import GearSet, Mechanism, Topology
 from .symbolic import evaluate, render, symbolic_structure
@@ -741,7 +742,8 @@ def _compile(spec: MechanismSpec, lines: LineMap | None, file: str | None) -> Me
         load_force=np.array(load.force if load else [0.0] * 3, dtype=float),
         load_moment=np.array(load.moment if load else [0.0] * 3, dtype=float),
         load_point=np.array(load.point if load else [0.0] * 3, dtype=float),
-        topology=topo, warnings=tuple(warnings), spec=spec, frame_in_file=to_internal)
+        topology=topo, warnings=tuple(warnings), spec=spec, frame_in_file=to_internal,
+        friction=build_friction(spec, joint_names, act_names, gs, ctx.fail))   # friction hook
     _freeze(mech)
     return mech
 

@@ -143,6 +143,18 @@ class Mechanism:
     frame_in_file: np.ndarray | None = field(default=None, repr=False, compare=False)
     # ^ (L, 4, 4) each link's internal frame in the frame its file gives (E_i, N_i = U_i E_i;
     #   docs/formats.md "Joint frames"), None when they are the same (a D-H file)
+    friction: object | None = field(default=None, repr=False)
+    # ^ grmtool.model.friction.FrictionModel, None when the file gives no friction
+
+    @property
+    def has_friction(self) -> bool:
+        """True when any mesh, bearing or rotor of the model loses power."""
+        return self.friction is not None and self.friction.active
+
+    def without_friction(self) -> "Mechanism":
+        """The same mechanism with every friction term removed (``--no-friction``)."""
+        from dataclasses import replace
+        return replace(self, friction=None) if self.friction is not None else self
 
     # ---- sizes and index helpers (cheap, derived) ----
     @property

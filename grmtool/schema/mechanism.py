@@ -114,6 +114,18 @@ class DHSpec(_Strict):
     theta: Q("angle") = 0.0
 
 
+class BearingFrictionSpec(_Strict):
+    """Friction of a joint's bearings (docs/theory.md section 10): the simplified catalogue
+    model M = mu P d/2 + drag, P = F_r + F_a + 2 M_tilt/d from the joint's reactions,
+    opposing the joint's relative rotation. ``mu``: the bearing's friction coefficient
+    (e.g. 0.0015 deep-groove ball, 0.0025 crossed roller); ``diameter``: its bore or mean
+    diameter d (m); ``drag``: a constant torque (seals, N m)."""
+
+    mu: Annotated[float, Field(allow_inf_nan=False, ge=0, le=1), AfterValidator(float)]
+    diameter: Q("length", gt=0)
+    drag: Q("torque", ge=0) = 0.0
+
+
 class BearingSpec(_Strict):
     """Where the joint's bearing centre is: ``offset`` (m) along the joint axis from the
     joint frame's default origin. For ``grmtool report`` (optional): the arrangement, one
@@ -127,6 +139,7 @@ class BearingSpec(_Strict):
     single: RadialBearingSpec | None = None
     life_hours: Q("time", gt=0) | None = None
     static_safety: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
+    friction: BearingFrictionSpec | None = None
 
     @model_validator(mode="after")
     def _arrangement(self) -> "BearingSpec":
@@ -191,6 +204,15 @@ class JointSpec(_Strict):
         return self.axis is not None
 
 
+class MeshFrictionSpec(_Strict):
+    """The mean flank friction coefficient ``mu`` of a gear pair; its efficiency is
+    1 - mu H_V with the tooth loss factor H_V of ISO/TR 14179-2 (from the teeth, the
+    pressure angle and the contact ratio of standard full-depth teeth; docs/theory.md
+    section 10)."""
+
+    mu: Annotated[float, Field(allow_inf_nan=False, ge=0, le=1), AfterValidator(float)]
+
+
 class GearSpec(_Strict):
     """A gear pair ``[actuator side j, output side k]`` whose contact point is fixed in
     ``carrier`` and given there (m). For ``grmtool report`` (optional): ``module`` (m; the
@@ -210,6 +232,25 @@ class GearSpec(_Strict):
     quality: Annotated[int, Field(ge=6, le=11)] | None = None
     finish: Finish | None = None
     factors: GearFactorsSpec | None = None
+    friction: MeshFrictionSpec | None = None
+    efficiency: Annotated[float, Field(allow_inf_nan=False, gt=0, le=1),
+                          AfterValidator(float)] | None = None
+
+    @model_validator(mode="after")
+    def _one_loss_form(self) -> "GearSpec":
+        if self.friction is not None and self.efficiency is not None:
+            raise ValueError("give the mesh loss once: either friction: {mu: ...} or"
+                             " efficiency: ..., not both")
+        return self
+
+
+class RotorFrictionSpec(_Strict):
+    """Friction of a motor's rotor and its bearings: ``viscous`` b (N m s/rad) and
+    ``coulomb`` tau_c (N m); the motor supplies b omega + tau_c tanh(omega/omega_s) on top
+    of the load (omega the rotor's speed, omega_s ``friction_speed_scale``)."""
+
+    viscous: Q("damping", ge=0) = 0.0
+    coulomb: Q("torque", ge=0) = 0.0
 
 
 class ActuatorSpec(_Strict):
@@ -227,6 +268,7 @@ class ActuatorSpec(_Strict):
     max_power: Q("power", gt=0) | None = None
     rotor_inertia: Q("inertia", gt=0) | None = None
     max_inertia_ratio: Annotated[float, Field(allow_inf_nan=False, gt=0)] | None = None
+    friction: RotorFrictionSpec | None = None
 
 
 class PayloadSpec(_Strict):
@@ -297,6 +339,8 @@ class MechanismSpec(_Strict):
     payload: PayloadSpec | None = None
     load: LoadSpec | None = None
     sizing: SizingSpec | None = None
+    friction_speed_scale: Q("speed", gt=0) = 0.01
+    # ^ omega_s of the friction regularisation tanh(omega/omega_s) (docs/theory.md s. 10)
 
     @model_validator(mode="wrap")
     @classmethod

@@ -32,6 +32,7 @@ DIMENSIONS: dict[str, tuple[str, str, str]] = {
     "power": ("W", "W", "kW, hp"),
     "acceleration": ("m / s ** 2", "m/s^2", "mm/s^2"),
     "time": ("h", "h", "s, min, day, year"),
+    "damping": ("N * m * s", "N m s/rad", "mN m s, N mm s"),
 }
 # dimensions whose bare numbers the ``units:`` block may set (angle: via angle_unit)
 BLOCK_DIMENSIONS = ("length", "angle", "mass", "inertia", "force", "torque", "stress",

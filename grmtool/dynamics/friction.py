@@ -1,0 +1,156 @@
+"""Friction in the two-step method (numpy reference; docs/theory.md section 10).
+
+The laws (per sample, vectorised):
+
+- mesh u: the contact force stays [radial_coef|t|, t, axial_coef|t|] (equal and opposite
+  on the two gears) but acts at a point offset along the pitch tangent y, which adds the
+  couple ``c w`` on j's gear and ``-c w`` on k's (w = y x f/|t|, constant in the mesh
+  frame). With sigma = sign(t) tanh(omega_jc/omega_s) (the direction of the power through
+  the mesh, regularised), c = -sigma r_j t (1-eta) [(1+sigma)/(2 D+) + (1-sigma)/(2 D-)];
+  at |sigma| = 1 the driven gear receives exactly eta times the driving gear's power.
+- joint: the parent's friction moment on the child about the joint axis,
+  -(mu P d/2 + drag) tanh(qdot/omega_s), P = F_r + F_a + 2 M_tilt/d from the reactions;
+  at an actuated joint also -(b qdot + tau_c tanh(qdot/omega_s)) (the rotor), which the
+  motor torque overcomes.
+
+Friction depends on the loads, so the two steps are iterated (fixed point) until the
+step-1 unknowns change by less than ``TOLERANCE`` of their peak.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+TOLERANCE = 1e-12
+MAX_ITERATIONS = 60
+
+
+@dataclass(frozen=True)
+class FrictionLoads:
+    """Friction terms of a solution, shapes (N, ...)."""
+
+    mesh_couple: np.ndarray       # (N, m) c: couple c w on j's gear (N m)
+    mesh_loss: np.ndarray         # (N, m) W, >= 0
+    bearing_torque: np.ndarray    # (N, J) N m, bearing friction moment of parent on child (axial)
+    bearing_loss: np.ndarray      # (N, J) W, >= 0
+    rotor_torque: np.ndarray      # (N, n_act) N m, rotor friction (part of the motor torque)
+    rotor_loss: np.ndarray        # (N, n_act) W, >= 0
+    iterations: int
+    change: float                 # last relative change of the fixed point
+
+    @property
+    def power_loss(self) -> np.ndarray:
+        return self.mesh_loss.sum(axis=1) + self.bearing_loss.sum(axis=1) + self.rotor_loss.sum(axis=1)
+
+
+def mesh_sigma(fm, t: np.ndarray, omega_jc: np.ndarray) -> np.ndarray:
+    """Regularised direction of the power through each mesh: +1 k drives j, -1 j drives k."""
+    return np.sign(t) * np.tanh(omega_jc / fm.speed_scale)
+
+
+def mesh_couple(fm, radius_j: np.ndarray, t: np.ndarray, omega_jc: np.ndarray) -> np.ndarray:
+    """c (N, m), the loss couple's magnitude along w on j's gear."""
+    s = mesh_sigma(fm, t, omega_jc)
+    eta = fm.mesh_efficiency
+    lossy = eta < 1.0
+    factor = np.where(lossy, 0.5 * (1 + s) / fm.mesh_d_plus + 0.5 * (1 - s) / fm.mesh_d_minus, 0.0)
+    return -s * radius_j * t * (1.0 - eta) * factor
+
+
+def bearing_load(fm, joint_force_local: np.ndarray, joint_moment_local: np.ndarray) -> np.ndarray:
+    """P (N, J) = F_r + F_a + 2 M_tilt / d from the joint-frame reactions."""
+    f, mo = joint_force_local, joint_moment_local
+    return (np.hypot(f[..., 0], f[..., 1]) + np.abs(f[..., 2])
+            + 2.0 * np.hypot(mo[..., 0], mo[..., 1]) / fm.bearing_diameter)
+
+
+def joint_friction(fm, actuator_joint, rate: np.ndarray, joint_force_local, joint_moment_local):
+    """Bearing (N, J) and rotor (N, n_act) friction moments of parent on child (axial)."""
+    reg = np.tanh(rate / fm.speed_scale)
+    size = fm.bearing_mu * bearing_load(fm, joint_force_local, joint_moment_local) \
+        * fm.bearing_diameter / 2 + fm.bearing_drag
+    bearing = -size * reg
+    ra = rate[:, actuator_joint]
+    rotor = -(fm.rotor_viscous * ra + fm.rotor_coulomb * reg[:, actuator_joint])
+    return bearing, rotor
+
+
+def friction_moments(mech, motion, couple: np.ndarray, bearing: np.ndarray,
+                     rotor: np.ndarray, mesh_dir_world: np.ndarray, axis: np.ndarray):
+    """Per-link external moments (N, L, 3) of the friction terms (world)."""
+    out = np.zeros(motion.omega.shape)
+    gs = mech.gears
+    if gs.count:
+        cw = couple[..., None] * mesh_dir_world
+        for u in range(gs.count):
+            out[:, gs.link_j[u]] += cw[:, u]
+            out[:, gs.link_k[u]] -= cw[:, u]
+    axial = np.array(bearing)
+    axial[:, mech.actuator_joint] += rotor
+    am = axial[..., None] * axis
+    for j in range(mech.n_joints):
+        out[:, j + 1] += am[:, j]
+        out[:, mech.parent[j + 1]] -= am[:, j]
+    return out
+
+
+def two_step_with_friction(mech, motion, force0, moment0):
+    """The fixed point of the two steps with friction. Returns (t, xi, f_local, n_local,
+    mesh_local, FrictionLoads)."""
+    from .kinematics import joint_axes
+    from .loads import mesh_placement
+    from .two_step import reactions, solve_step1, step1_rhs
+    fm, gs = mech.friction, mech.gears
+    m = gs.count
+    N = force0.shape[0]
+    rate = motion.joint_rate
+    omega_jc = rate @ gs.rotation_j.T
+    if m:
+        frames, _ = mesh_placement(mech, motion)
+        w_world = np.einsum("nmij,mj->nmi", frames, fm.couple_dir)
+    else:
+        w_world = np.zeros((N, 0, 3))
+    axis, _ = joint_axes(mech, motion)
+    x = solve_step1(mech, step1_rhs(mech, motion, force0, moment0))
+    f_loc, n_loc, mesh_local = reactions(mech, motion, force0, moment0, x[:, :m], x[:, m:])
+    change, it = np.inf, 0
+    for it in range(1, MAX_ITERATIONS + 1):
+        c = mesh_couple(fm, gs.radius_j, x[:, :m], omega_jc)
+        bearing, rotor = joint_friction(fm, mech.actuator_joint, rate, f_loc, n_loc)
+        moment1 = moment0 - friction_moments(mech, motion, c, bearing, rotor, w_world, axis)
+        x_new = solve_step1(mech, step1_rhs(mech, motion, force0, moment1))
+        f_loc, n_loc, mesh_local = reactions(mech, motion, force0, moment1, x_new[:, :m],
+                                             x_new[:, m:])
+        change = _relative_change(x, x_new, m)
+        x = x_new
+        if change <= TOLERANCE:
+            break
+    else:
+        warnings.warn(f"friction: the two-step fixed point did not converge in {MAX_ITERATIONS}"
+                      f" iterations (last relative change {change:.3g}, tolerance {TOLERANCE:g})",
+                      RuntimeWarning, stacklevel=2)
+    loads = losses(mech, fm, omega_jc, rate, c, bearing, rotor, it, change)
+    return x[:, :m], x[:, m:], f_loc, n_loc, mesh_local, loads
+
+
+def _relative_change(x, x_new, m) -> float:
+    worst = 0.0
+    for part in (slice(0, m), slice(m, x.shape[1])):
+        a, b = x[:, part], x_new[:, part]
+        if a.size == 0:
+            continue
+        peak = max(np.abs(b).max(), 1e-300)
+        worst = max(worst, float(np.abs(b - a).max() / peak))
+    return worst
+
+
+def losses(mech, fm, omega_jc, rate, couple, bearing, rotor, iterations, change) -> FrictionLoads:
+    """The loss power of each term (W, >= 0)."""
+    kappa = fm.mesh_kappa
+    mesh_loss = -couple * omega_jc * kappa
+    bearing_loss = -bearing * rate
+    rotor_loss = -rotor * rate[:, mech.actuator_joint]
+    return FrictionLoads(couple, mesh_loss, bearing, bearing_loss, rotor, rotor_loss,
+                         iterations, change)
