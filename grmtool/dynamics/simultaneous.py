@@ -33,6 +33,7 @@ class SimultaneousSolution:
     joint_moment: np.ndarray     # (N, J, 3) joint frame; [..., 2] = motor torque or 0
     inconsistent: np.ndarray     # (N,) bool: no sign-consistent solution found
     iterations: int
+    friction: object | None = None  # dynamics.friction.FrictionLoads (the container only)
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
@@ -107,37 +108,133 @@ def simultaneous(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star
         mframes, mpoints = mesh_placement(mech, motion)
     else:
         mframes, mpoints = np.zeros((N, 0, 3, 3)), np.zeros((N, 0, 3))
-    x = np.zeros((N, 6 * J))
-    inconsistent = np.zeros(N, dtype=bool)
-    iterations = 0
-    for start in range(0, N, chunk):
-        sl = slice(start, min(N, start + chunk))
-        n_c = sl.stop - sl.start
-        sign = np.ones((n_c, m))
-        todo = np.arange(n_c)
-        for it in range(MAX_SIGN_ITERATIONS):
-            iterations = max(iterations, it + 1)
-            idx = todo + sl.start
-            M = _assemble(mech, motion.com[idx], jrot[idx], jcentre[idx], mframes[idx],
-                          mpoints[idx], sign[todo])
-            sol = np.linalg.solve(M, rhs[idx][..., None])[..., 0]
-            x[idx] = sol
-            t = sol[:, 5 * J + na:]
-            if m == 0:              # no gear pairs: the system is linear, one solve
-                todo = todo[:0]
-                break
-            scale = np.maximum(np.abs(t).max(axis=1, keepdims=True), 1e-300)
-            new = np.where(np.abs(t) <= 1e-12 * scale, sign[todo], np.sign(t))
-            changed = np.any(new != sign[todo], axis=1)
-            sign[todo] = new
-            todo = todo[changed]
-            if todo.size == 0:
-                break
-        inconsistent[todo + sl.start] = True
+
+    def solve_all(rhs):
+        x = np.zeros((N, 6 * J))
+        inconsistent = np.zeros(N, dtype=bool)
+        iterations = 0
+        for start in range(0, N, chunk):
+            sl = slice(start, min(N, start + chunk))
+            n_c = sl.stop - sl.start
+            sign = np.ones((n_c, m))
+            todo = np.arange(n_c)
+            for it in range(MAX_SIGN_ITERATIONS):
+                iterations = max(iterations, it + 1)
+                idx = todo + sl.start
+                M = _assemble(mech, motion.com[idx], jrot[idx], jcentre[idx], mframes[idx],
+                              mpoints[idx], sign[todo])
+                sol = np.linalg.solve(M, rhs[idx][..., None])[..., 0]
+                x[idx] = sol
+                t = sol[:, 5 * J + na:]
+                if m == 0:              # no gear pairs: the system is linear, one solve
+                    todo = todo[:0]
+                    break
+                scale = np.maximum(np.abs(t).max(axis=1, keepdims=True), 1e-300)
+                new = np.where(np.abs(t) <= 1e-12 * scale, sign[todo], np.sign(t))
+                changed = np.any(new != sign[todo], axis=1)
+                sign[todo] = new
+                todo = todo[changed]
+                if todo.size == 0:
+                    break
+            inconsistent[todo + sl.start] = True
+        return x, inconsistent, iterations
+
+    x, inconsistent, iterations = solve_all(rhs)
+    fr = None
+    if mech.has_friction:                 # friction: the fixed point of the whole system
+        x, inconsistent, iterations, fr = _friction_fixed_point(mech, motion, rhs, x, jrot,
+                                                                mframes, solve_all)
     reac = x[:, :5 * J].reshape(N, J, 5)
     xi = x[:, 5 * J:5 * J + na]
     t = x[:, 5 * J + na:]
     moment = np.zeros((N, J, 3))
     moment[:, :, :2] = reac[:, :, 3:]
     moment[:, mech.actuator_joint, 2] = xi
-    return SimultaneousSolution(t, xi, reac[:, :, :3], moment, inconsistent, iterations)
+    return SimultaneousSolution(t, xi, reac[:, :, :3], moment, inconsistent, iterations, fr)
+
+
+# ---- friction (docs/theory.md section 10), from the balance equations' own unknowns ----
+FRICTION_TOLERANCE = 1e-12
+FRICTION_MAX_ITERATIONS = 60
+
+
+def _friction_terms(mech: Mechanism, motion: LinkMotion, x: np.ndarray, jrot, mframes):
+    """Friction moments on every moving link (N, L-1, 3), world, for the solution ``x``
+    (the law written out in the world frame), and the loss powers."""
+    from .friction import FrictionLoads
+    fm, gs = mech.friction, mech.gears
+    N, J, na, m = x.shape[0], mech.n_joints, mech.n_actuators, gs.count
+    L = mech.n_links
+    reac = x[:, :5 * J].reshape(N, J, 5)
+    t = x[:, 5 * J + na:]
+    ext = np.zeros((N, L, 3))
+    # meshes: the contact force f on j's gear moved by s along the pitch tangent y adds the
+    # couple s y x f on j's gear and its opposite on k's; per unit s|t| that is w
+    c = np.zeros((N, m))
+    mesh_loss = np.zeros((N, m))
+    for u in range(m):
+        X, Y, Z = mframes[:, u, :, 0], mframes[:, u, :, 1], mframes[:, u, :, 2]
+        f_unit = gs.radial_coef[u] * X + gs.axial_coef[u] * Z     # the |t| part of f / |t|
+        w = np.cross(Y, f_unit)                                   # y x (y sign t) = 0
+        Rc = motion.rot[:, gs.carrier[u]]
+        u_k = Rc @ gs.axis_k_in_carrier[u]
+        j, k, cr = gs.link_j[u], gs.link_k[u], gs.carrier[u]
+        w_rel_j = np.einsum("ni,ni->n", motion.omega[:, j] - motion.omega[:, cr], Z)
+        eta = fm.mesh_efficiency[u]
+        if eta < 1.0:
+            a = np.einsum("ni,ni->n", w, Z)
+            b = gs.ratio[u] * np.einsum("ni,ni->n", w, u_k)
+            # power into j at the pitch point r_j t w_rel_j; k drives j when it is > 0:
+            # j gets eta times what k gives: r_j t + c a = eta (r_j t + c b)  (per w_rel_j)
+            c_k_drives = -(1 - eta) * gs.radius_j[u] * t[:, u] / (a - eta * b)
+            # j drives k: k gets eta times what j gives: -(r_j t + c b) = -eta (r_j t + c a)
+            c_j_drives = (1 - eta) * gs.radius_j[u] * t[:, u] / (eta * a - b)
+            sig = np.sign(t[:, u]) * np.tanh(w_rel_j / fm.speed_scale)
+            # the regularised blend: c_k_drives at sigma = 1, c_j_drives at -1, 0 at 0
+            c[:, u] = sig * (0.5 * (1 + sig) * c_k_drives - 0.5 * (1 - sig) * c_j_drives)
+        cw = c[:, u, None] * w
+        ext[:, j] += cw
+        ext[:, k] -= cw
+        mesh_loss[:, u] = -np.einsum("ni,ni->n", cw, motion.omega[:, j] - motion.omega[:, k])
+    # joints: bearings (load from the reactions) and rotors, axial, parent on child
+    rate = motion.joint_rate
+    f = reac[:, :, :3]
+    tilt = np.hypot(reac[:, :, 3], reac[:, :, 4])
+    load = np.hypot(f[..., 0], f[..., 1]) + np.abs(f[..., 2]) + 2 * tilt / fm.bearing_diameter
+    bearing = -(fm.bearing_mu * load * fm.bearing_diameter / 2 + fm.bearing_drag) \
+        * np.tanh(rate / fm.speed_scale)
+    ra = rate[:, mech.actuator_joint]
+    rotor = -(fm.rotor_viscous * ra + fm.rotor_coulomb * np.tanh(ra / fm.speed_scale))
+    axial = np.array(bearing)
+    axial[:, mech.actuator_joint] += rotor
+    for jj in range(J):
+        mo = axial[:, jj, None] * jrot[:, jj, :, 2]
+        ext[:, jj + 1] += mo
+        ext[:, mech.parent[jj + 1]] -= mo
+    loads = FrictionLoads(c, mesh_loss, bearing, -bearing * rate, rotor, -rotor * ra, 0, 0.0)
+    return ext[:, 1:], loads
+
+
+def _friction_fixed_point(mech, motion, rhs, x, jrot, mframes, solve_all):
+    from dataclasses import replace
+    N, J, na = x.shape[0], mech.n_joints, mech.n_actuators
+    change, it = np.inf, 0
+    for it in range(1, FRICTION_MAX_ITERATIONS + 1):
+        ext, loads = _friction_terms(mech, motion, x, jrot, mframes)
+        r = rhs.reshape(N, J, 6).copy()
+        r[:, :, 3:] -= ext                 # the friction moments are applied, known moments
+        x_new, inconsistent, sign_its = solve_all(r.reshape(N, 6 * J))
+        change = 0.0
+        for part in (slice(5 * J, 5 * J + na), slice(5 * J + na, 6 * J)):
+            a, b = x[:, part], x_new[:, part]
+            if a.size:
+                change = max(change, float(np.abs(b - a).max() / max(np.abs(b).max(), 1e-300)))
+        x = x_new
+        if change <= FRICTION_TOLERANCE:
+            break
+    else:
+        import warnings
+        warnings.warn(f"friction: the simultaneous fixed point did not converge in"
+                      f" {FRICTION_MAX_ITERATIONS} iterations (last relative change {change:.3g})",
+                      RuntimeWarning, stacklevel=3)
+    return x, inconsistent, sign_its, replace(loads, iterations=it, change=change)
