@@ -51,6 +51,13 @@ def pick_engine(mech: Mechanism, samples: int, has_load_force: bool = False,
     ``samples`` (of the whole run) pay its compile back, else "numpy" (no numba imported).
     """
     check_engine(method, engine)
+    if mech.has_friction:      # friction: the numpy engine only, this round (docs/performance.md)
+        if engine in ("generated", "compiled"):
+            from .errors import GrmError
+            raise GrmError(f"engine '{engine}' has no friction model yet: friction runs on the"
+                           " numpy engine (use --engine auto or numpy, or --no-friction)",
+                           key="--engine")
+        return "numpy"
     if engine != "auto":
         return engine
     from .dynamics import generated
@@ -124,6 +131,7 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
         sol = two_step(mech, motion, f_star, n_star, load_force, load_moment)
         tangential, mesh_local, xi = sol.tangential, sol.mesh_force, sol.motor_torque
         jf, jm = sol.joint_force, sol.joint_moment
+        friction = sol.friction
         axial_res = jm[:, :, 2].copy()
         axial_res[:, mech.actuator_joint] -= xi
     else:
@@ -133,23 +141,27 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
         jf, jm = sol.joint_force, sol.joint_moment
         axial_res = np.zeros_like(jm[:, :, 2])      # the axial balance is one of its equations
         inconsistent = sol.inconsistent
+        friction = sol.friction
     timings["dynamics"] = time.perf_counter() - tic
     speed = motion.joint_rate[:, mech.actuator_joint]
     power = xi * speed
     p_load = checks.load_power(mech, motion, load_force, load_moment)
     residual = checks.power_residual(power, p_load, checks.energy_rate(motion, f_star, n_star))
+    if friction is not None:           # P_in - dE/dt - P_loss
+        residual = residual - friction.power_loss
     return build_results(
         mech, t, method, xi, speed, power, tangential, mesh_local[:, :, 0], mesh_local[:, :, 2],
         jf, jm[:, :, :2], checks.kinetic_energy(mech, motion),
         checks.potential_energy(mech, motion), residual,
         np.abs(axial_res).max(axis=1) if axial_res.size else np.zeros(N),
-        theta @ mech.G.T, motion.joint_rate, rates_derived, timings, inconsistent)
+        theta @ mech.G.T, motion.joint_rate, rates_derived, timings, inconsistent, friction)
 
 
 def build_results(mech: Mechanism, t, method: str, motor_torque, motor_speed, motor_power,
                   tangential, radial, axial, joint_force, joint_moment, kinetic_energy,
                   potential_energy, power_residual, axial_residual, joint_angle, joint_rate,
-                  rates_derived: bool, timings: dict, inconsistent=None) -> Results:
+                  rates_derived: bool, timings: dict, inconsistent=None,
+                  friction=None) -> Results:
     """The one place Results are made from an engine's arrays (numpy reference,
     simultaneous method, compiled kernels): names and units attached, nothing computed."""
     acts, pairs = mech.actuator_names, mech.gears.names
@@ -165,7 +177,8 @@ def build_results(mech: Mechanism, t, method: str, motor_torque, motor_speed, mo
         kinetic_energy=kinetic_energy, potential_energy=potential_energy,
         power_residual=power_residual, axial_residual=axial_residual,
         joint_angle=joint_angle, joint_rate=joint_rate,
-        inconsistent=inconsistent, rates_derived=rates_derived, timings=timings)
+        inconsistent=inconsistent, rates_derived=rates_derived, timings=timings,
+        friction=friction)
 
 
 def compiled_kernel(mech: Mechanism, samples: int, has_load_force: bool = False,

@@ -32,6 +32,9 @@ def gear_columns(r: Results) -> dict[str, np.ndarray]:
         out[f"{name}.tangential"] = r.tangential[name]
         out[f"{name}.radial"] = r.radial[name]
         out[f"{name}.axial"] = r.axial[name]
+    if r.friction is not None:          # friction: each pair's loss power (W)
+        for u, name in enumerate(r.tangential.names):
+            out[f"{name}.loss"] = r.friction.mesh_loss[:, u]
     return out
 
 
@@ -43,6 +46,10 @@ def bearing_columns(r: Results) -> dict[str, np.ndarray]:
     for joint, values in r.bearing.items():
         for key in BEARING_FIELDS:
             out[f"{joint}.{key}"] = values[key]
+    if r.friction is not None:          # friction: bearing friction torque (N m) and loss (W)
+        for j, joint in enumerate(r.mechanism.joint_names):
+            out[f"{joint}.friction_torque"] = r.friction.bearing_torque[:, j]
+            out[f"{joint}.friction_loss"] = r.friction.bearing_loss[:, j]
     return out
 
 
@@ -60,8 +67,11 @@ def joint_columns(r: Results) -> dict[str, np.ndarray]:
 
 
 def check_columns(r: Results) -> dict[str, np.ndarray]:
-    return {"kinetic_energy": r.kinetic_energy, "potential_energy": r.potential_energy,
-            "power_residual": r.power_residual, "axial_residual": r.axial_residual}
+    out = {"kinetic_energy": r.kinetic_energy, "potential_energy": r.potential_energy,
+           "power_residual": r.power_residual, "axial_residual": r.axial_residual}
+    if r.friction is not None:          # friction: the total loss power (W)
+        out["power_loss"] = r.friction.power_loss
+    return out
 
 
 REPORT_MARKER = "report.json"

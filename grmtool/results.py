@@ -69,6 +69,7 @@ class Results:
     inconsistent: np.ndarray | None = None
     rates_derived: bool = False
     timings: dict = field(default_factory=dict)
+    friction: object | None = None          # dynamics.friction.FrictionLoads, with friction
 
     @property
     def samples(self) -> int:
@@ -123,7 +124,9 @@ def concatenate(parts: list[Results]) -> Results:
         potential_energy=cat("potential_energy"), power_residual=cat("power_residual"),
         axial_residual=cat("axial_residual"), inconsistent=cat("inconsistent"),
         joint_angle=cat("joint_angle"), joint_rate=cat("joint_rate"),
-        rates_derived=first.rates_derived, timings=timings)
+        rates_derived=first.rates_derived, timings=timings,
+        friction=(None if first.friction is None else
+                  first.friction.join([p.friction for p in parts])))
 
 
 def output_arrays(r: Results) -> dict[str, np.ndarray]:
@@ -173,4 +176,5 @@ def take(r: Results, idx: np.ndarray) -> Results:
         potential_energy=r.potential_energy[idx], power_residual=r.power_residual[idx],
         axial_residual=r.axial_residual[idx], joint_angle=opt(r.joint_angle),
         joint_rate=opt(r.joint_rate), inconsistent=opt(r.inconsistent),
-        rates_derived=r.rates_derived, timings=dict(r.timings))
+        rates_derived=r.rates_derived, timings=dict(r.timings),
+        friction=None if r.friction is None else r.friction.take(idx))

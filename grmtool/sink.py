@@ -137,6 +137,10 @@ def _peak_specs(table: str, r: Results) -> tuple[list[str], list]:
         for key in BEARING_FIELDS:
             names.append(f"{joint}.{key}")
             specs.append(per[key])
+    if r.friction is not None:          # friction columns, as bearing_columns adds them
+        for j, joint in enumerate(r.mechanism.joint_names):
+            names += [f"{joint}.friction_torque", f"{joint}.friction_loss"]
+            specs += [(r.friction.bearing_torque[:, j],), (r.friction.bearing_loss[:, j],)]
     return names, specs
 
 
@@ -215,6 +219,7 @@ class AnalysisSink:
         self._spectra_jobs: list = []
         self._hypot_ring: list[np.ndarray] = []
         self._hypot_next = -1
+        self._friction = None           # friction: energy sums (see friction_summary)
 
     def __enter__(self):
         if self.stage:
@@ -331,6 +336,9 @@ class AnalysisSink:
             self._timings[k] = self._timings.get(k, 0.0) + v
         if self.plots:
             self._thin.add(r)
+        if r.friction is not None:
+            from .dynamics.friction import energy_sums
+            self._friction = energy_sums(r, self._friction)
         if self.spectra is not None:
             self._spectra_add(r, bearing_cols)
 
@@ -385,6 +393,9 @@ class AnalysisSink:
         if self._res["inconsistent"] is not None:
             out["residuals"]["sign_inconsistent_samples"] = self._res["inconsistent"]
         out["tables"] = self.tables.record()
+        if self._friction is not None:
+            from .dynamics.friction import friction_summary
+            out["friction"] = friction_summary(r.mechanism, self._friction)
         if self.spectra is not None:
             out["spectra"] = self.spectra.write(self.folder)
         if extra:

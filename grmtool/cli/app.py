@@ -172,6 +172,7 @@ def analyze(
     summary_only: Annotated[bool, typer.Option("--summary-only", help="Write no tables: only the summary, the load spectra and the plots.")] = False,
     no_spectra: Annotated[bool, typer.Option("--no-spectra", help="Leave out the load spectra (load duration distributions, rainflow counts).")] = False,
     threads: Annotated[Optional[int], typer.Option("--threads", help="Threads for the kernels (default: all cores, or GRMTOOL_THREADS).")] = None,
+    no_friction: Annotated[bool, typer.Option("--no-friction", help="Leave out the file's friction (meshes, bearings, rotors): the frictionless model, for comparison.")] = False,
 ):
     """Run the inverse dynamics over a trajectory and write load histories, checks,
     a summary and plots. Long trajectories are streamed in chunks (bounded memory)."""
@@ -188,6 +189,8 @@ def analyze(
     with _threads(threads):              # --threads for this command only
         check_target(out, force=force)       # refuse before a long run, not after it
         mech = load_mechanism(mechanism)
+        if no_friction:
+            mech = mech.without_friction()
         from ..mixture import is_mixture_file
         if is_mixture_file(trajectory):      # a duty-cycle file: several motions with shares
             _analyze_mixture(mech, trajectory, out, force, not no_plots, format, method.value,
@@ -291,6 +294,7 @@ def report(
     space: Annotated[Space, typer.Option(help="Columns are primary joints, or actuators (Θ = A⁻ᵀ Q).")] = Space.joints,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing result folder.")] = False,
     engine: Annotated[EngineChoice, typer.Option("--engine", metavar="ENGINE", help=_ENGINE_HELP)] = EngineChoice.auto,
+    no_friction: Annotated[bool, typer.Option("--no-friction", help="Size from the frictionless model (the file's friction left out).")] = False,
 ):
     """Size gears, bearings and motors from the load histories of a duty cycle:
     pass/fail per part, the size that would pass, report.md, report.json and plots.
@@ -301,7 +305,7 @@ def report(
     from .report_render import report_tables
     run = run_report(mechanism, trajectory, results=results, out=out, force=force,
                      plots=not no_plots, angle_unit=angle_unit.value, space=space.value,
-                     runner=_with_progress, engine=engine.value)
+                     runner=_with_progress, engine=engine.value, no_friction=no_friction)
     con = _console()
     for w in run.warnings:
         _console(stderr=True).print(f"warning: {w}", markup=False, soft_wrap=True)

@@ -39,6 +39,22 @@ class FrictionLoads:
     rotor_loss: np.ndarray        # (N, n_act) W, >= 0
     iterations: int
     change: float                 # last relative change of the fixed point
+    mesh_input: np.ndarray | None = None   # (N, m) W, power the driving gear gives the mesh
+
+    _ARRAYS = ("mesh_couple", "mesh_loss", "bearing_torque", "bearing_loss", "rotor_torque",
+               "rotor_loss", "mesh_input")
+
+    def join(self, parts: list["FrictionLoads"]) -> "FrictionLoads":
+        """Consecutive chunks joined."""
+        from dataclasses import replace
+        return replace(self, **{k: np.concatenate([getattr(p, k) for p in parts])
+                                for k in self._ARRAYS},
+                       iterations=max(p.iterations for p in parts),
+                       change=max(p.change for p in parts))
+
+    def take(self, idx) -> "FrictionLoads":
+        from dataclasses import replace
+        return replace(self, **{k: getattr(self, k)[idx] for k in self._ARRAYS})
 
     @property
     def power_loss(self) -> np.ndarray:
@@ -117,7 +133,8 @@ def two_step_with_friction(mech, motion, force0, moment0):
     f_loc, n_loc, mesh_local = reactions(mech, motion, force0, moment0, x[:, :m], x[:, m:])
     change, it = np.inf, 0
     for it in range(1, MAX_ITERATIONS + 1):
-        c = mesh_couple(fm, gs.radius_j, x[:, :m], omega_jc)
+        t_used = x[:, :m]
+        c = mesh_couple(fm, gs.radius_j, t_used, omega_jc)
         bearing, rotor = joint_friction(fm, mech.actuator_joint, rate, f_loc, n_loc)
         moment1 = moment0 - friction_moments(mech, motion, c, bearing, rotor, w_world, axis)
         x_new = solve_step1(mech, step1_rhs(mech, motion, force0, moment1))
@@ -131,7 +148,7 @@ def two_step_with_friction(mech, motion, force0, moment0):
         warnings.warn(f"friction: the two-step fixed point did not converge in {MAX_ITERATIONS}"
                       f" iterations (last relative change {change:.3g}, tolerance {TOLERANCE:g})",
                       RuntimeWarning, stacklevel=2)
-    loads = losses(mech, fm, omega_jc, rate, c, bearing, rotor, it, change)
+    loads = losses(mech, fm, omega_jc, rate, c, bearing, rotor, it, change, t_used)
     return x[:, :m], x[:, m:], f_loc, n_loc, mesh_local, loads
 
 
@@ -146,11 +163,63 @@ def _relative_change(x, x_new, m) -> float:
     return worst
 
 
-def losses(mech, fm, omega_jc, rate, couple, bearing, rotor, iterations, change) -> FrictionLoads:
+def losses(mech, fm, omega_jc, rate, couple, bearing, rotor, iterations, change,
+           t) -> FrictionLoads:
     """The loss power of each term (W, >= 0)."""
     kappa = fm.mesh_kappa
     mesh_loss = -couple * omega_jc * kappa
     bearing_loss = -bearing * rate
     rotor_loss = -rotor * rate[:, mech.actuator_joint]
+    pitch = mech.gears.radius_j * t * omega_jc           # into j at the pitch point
+    into_j = pitch + couple * fm.couple_dir[:, 2] * omega_jc
+    into_k = -pitch - couple * (fm.couple_dir[:, 2] - kappa) * omega_jc
     return FrictionLoads(couple, mesh_loss, bearing, bearing_loss, rotor, rotor_loss,
-                         iterations, change)
+                         iterations, change, np.maximum(np.abs(into_j), np.abs(into_k)))
+
+
+def energy_sums(r, acc: dict | None = None) -> dict:
+    """Running sums over the samples of a Results (chunks add up): per pair the loss and
+    the driving gear's input power, per joint and actuator the loss, and the motors' |P|."""
+    f = r.friction
+    add = {"mesh_loss": f.mesh_loss.sum(axis=0), "mesh_input": f.mesh_input.sum(axis=0),
+           "bearing_loss": f.bearing_loss.sum(axis=0), "rotor_loss": f.rotor_loss.sum(axis=0),
+           "motor_abs_power": np.abs(r.motor_power.array).sum(axis=0),
+           "samples": r.samples, "iterations": f.iterations, "change": f.change}
+    if acc is None:
+        return add
+    out = {k: acc[k] + add[k] for k in add if k not in ("iterations", "change")}
+    out["iterations"] = max(acc["iterations"], add["iterations"])
+    out["change"] = max(acc["change"], add["change"])
+    return out
+
+
+def friction_summary(mech, acc: dict) -> dict:
+    """summary.json "friction": per pair its mean efficiency over the motion (1 - loss
+    energy / input energy, sample-weighted), per transmission line the product of its
+    pairs' mean efficiencies, and the mean loss powers."""
+    n = max(acc["samples"], 1)
+    pairs = {}
+    for u, name in enumerate(mech.gears.names):
+        e_in = acc["mesh_input"][u]
+        pairs[name] = {"mean_efficiency": float(1 - acc["mesh_loss"][u] / e_in) if e_in > 0 else 1.0,
+                       "nominal_efficiency": float(mech.friction.mesh_efficiency[u]),
+                       "mean_loss": float(acc["mesh_loss"][u] / n)}
+    lines = {}
+    for line in mech.topology.lines:
+        eff = 1.0
+        for p in line.gear_pairs:
+            eff *= pairs[p]["mean_efficiency"]
+        lines[line.actuator] = {"gear_pairs": list(line.gear_pairs), "mean_efficiency": eff}
+    return {
+        "gear_pairs": pairs, "lines": lines,
+        "bearings": {j: {"mean_loss": float(acc["bearing_loss"][k] / n)}
+                     for k, j in enumerate(mech.joint_names)},
+        "rotors": {a: {"mean_loss": float(acc["rotor_loss"][k] / n)}
+                   for k, a in enumerate(mech.actuator_names)},
+        "mean_power_loss": float((acc["mesh_loss"].sum() + acc["bearing_loss"].sum()
+                                  + acc["rotor_loss"].sum()) / n),
+        "mean_motor_abs_power": float(acc["motor_abs_power"].sum() / n),
+        "speed_scale": float(mech.friction.speed_scale),
+        "fixed_point": {"iterations": int(acc["iterations"]), "relative_change": float(acc["change"]),
+                        "tolerance": TOLERANCE},
+    }

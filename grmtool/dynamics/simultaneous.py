@@ -172,6 +172,7 @@ def _friction_terms(mech: Mechanism, motion: LinkMotion, x: np.ndarray, jrot, mf
     # couple s y x f on j's gear and its opposite on k's; per unit s|t| that is w
     c = np.zeros((N, m))
     mesh_loss = np.zeros((N, m))
+    mesh_input = np.zeros((N, m))
     for u in range(m):
         X, Y, Z = mframes[:, u, :, 0], mframes[:, u, :, 1], mframes[:, u, :, 2]
         f_unit = gs.radial_coef[u] * X + gs.axial_coef[u] * Z     # the |t| part of f / |t|
@@ -196,6 +197,10 @@ def _friction_terms(mech: Mechanism, motion: LinkMotion, x: np.ndarray, jrot, mf
         ext[:, j] += cw
         ext[:, k] -= cw
         mesh_loss[:, u] = -np.einsum("ni,ni->n", cw, motion.omega[:, j] - motion.omega[:, k])
+        pitch = gs.radius_j[u] * t[:, u] * w_rel_j                  # into j at the pitch point
+        into_j = pitch + np.einsum("ni,ni->n", cw, motion.omega[:, j] - motion.omega[:, cr])
+        into_k = -pitch - np.einsum("ni,ni->n", cw, motion.omega[:, k] - motion.omega[:, cr])
+        mesh_input[:, u] = np.maximum(np.abs(into_j), np.abs(into_k))
     # joints: bearings (load from the reactions) and rotors, axial, parent on child
     rate = motion.joint_rate
     f = reac[:, :, :3]
@@ -211,7 +216,8 @@ def _friction_terms(mech: Mechanism, motion: LinkMotion, x: np.ndarray, jrot, mf
         mo = axial[:, jj, None] * jrot[:, jj, :, 2]
         ext[:, jj + 1] += mo
         ext[:, mech.parent[jj + 1]] -= mo
-    loads = FrictionLoads(c, mesh_loss, bearing, -bearing * rate, rotor, -rotor * ra, 0, 0.0)
+    loads = FrictionLoads(c, mesh_loss, bearing, -bearing * rate, rotor, -rotor * ra, 0, 0.0,
+                          mesh_input)
     return ext[:, 1:], loads
 
 

@@ -26,7 +26,7 @@ def _default_runner(fn, total, label):
 def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path | None = None,
                out: Path | None = None, force: bool = False, plots: bool = True,
                angle_unit: str = "rad", space: str = "joints", runner=_default_runner,
-               engine: str = "auto") -> ReportRun:
+               engine: str = "auto", no_friction: bool = False) -> ReportRun:
     """Size the mechanism's parts over a trajectory (analysed now, and written with the
     report into ``out``) or over an analysis folder ``results`` (the report goes into
     ``out``, or into the analysis folder itself). ``runner(fn, total, label)`` runs the
@@ -47,6 +47,8 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
         check_target(target, force=force)       # before a long run, not after it
     spec, lines = load_spec(mechanism)
     mech = compile_mechanism(spec, lines, str(mechanism))
+    if no_friction:                               # --no-friction: the frictionless model
+        mech = mech.without_friction()
     inputs = {"mechanism": str(mechanism)}
     config.check(spec, lines, str(mechanism))     # before a long run, not after it
     config.check_gears(spec, mech, lines, str(mechanism))

@@ -76,7 +76,7 @@ def evaluate_variant(ctx: Context, variant: Variant) -> dict:
             if isinstance(traj, MixtureInput):
                 _mixture_metrics(ctx, mech, traj, metrics, nullable)
                 continue
-            res = analyze(mech, traj, method=ctx.method, engine=_variant_engine(ctx.engine))
+            res = analyze(mech, traj, method=ctx.method, engine=_variant_engine(ctx.engine, mech))
             for metric in _metrics(ctx.metrics):
                 values = metric.compute(res)
                 if metric.nullable:
@@ -108,7 +108,7 @@ def _mixture_metrics(ctx: Context, mech, mix: MixtureInput, metrics: dict,
     from ..analysis import analyze
     from ..mixture import mixture_results
     from .metrics import accumulate, mixture_values
-    engine = _variant_engine(ctx.engine)
+    engine = _variant_engine(ctx.engine, mech)
     parts = {m.name: analyze(mech, t, method=ctx.method, engine=engine)
              for m, t in zip(mix.motions, mix.trajectories)}
     shares = [m.share for m in mix.motions]
@@ -160,12 +160,24 @@ def sweep_engine(engine: str, samples: int) -> str:
     return "compiled" if HAVE_NUMBA and _generic_worth_it(samples) else "numpy"
 
 
-def _variant_engine(engine: str) -> str:
+def _base_has_friction(base: dict) -> bool:
+    """True when the base mechanism's data gives any friction (runs on numpy this round)."""
+    def has(d, *keys):
+        return isinstance(d, dict) and any(d.get(k) is not None for k in keys)
+    return (any(has(g, "friction", "efficiency") for g in (base.get("gears") or {}).values())
+            or any(has(j.get("bearing") if isinstance(j, dict) else None, "friction")
+                   for j in (base.get("joints") or {}).values())
+            or any(has(a, "friction") for a in (base.get("actuators") or {}).values()))
+
+
+def _variant_engine(engine: str, mech=None) -> str:
     """The inverse-dynamics engine of a variant: "auto" is the generic compiled kernel in
     a sweep, since every variant is a new mechanism, for which a generated kernel would
-    first be compiled (seconds)."""
+    first be compiled (seconds); a variant with friction runs on numpy."""
     if engine != "auto":
         return engine
+    if mech is not None and mech.has_friction:     # friction: the numpy engine this round
+        return "numpy"
     from ..dynamics.fast import HAVE_NUMBA
     return "compiled" if HAVE_NUMBA else "numpy"
 
@@ -310,7 +322,9 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, scheduler: str | None = None,
     done = set() if folder.fresh else folder.done_ids()
     todo = [v for v in plan.variants if v.id not in done]
     samples = len(todo) * sum(int(t.t.shape[0]) for _, t in plan.context.trajectories)
-    plan = replace(plan, context=with_engine(plan.context, sweep_engine(engine, samples)))
+    chosen = ("numpy" if engine == "auto" and _base_has_friction(plan.context.base)  # friction
+              else sweep_engine(engine, samples))
+    plan = replace(plan, context=with_engine(plan.context, chosen))
     outcome = SweepOutcome(total=plan.n, skipped=plan.n - len(todo), ran=0, rows=[],
                            folder=folder)
     if progress is not None:
