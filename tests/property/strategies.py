@@ -59,6 +59,7 @@ centre of mass and bearing centre at the gears (``bearing.offset``).
 """
 from __future__ import annotations
 
+import copy
 import math
 from collections import Counter
 from dataclasses import dataclass, field
@@ -682,3 +683,30 @@ def motions(draw, n: int, zero_rates: bool = False):
     if zero_rates:
         return theta, np.zeros((N, n)), np.zeros((N, n))
     return theta, rng.normal(0.0, 2.0, (N, n)), rng.normal(0.0, 5.0, (N, n))
+
+
+@st.composite
+def frictional_mechanisms(draw, max_n: int = 6) -> Case:
+    """A :func:`mechanisms` case with friction drawn on top (docs/theory.md section 10):
+    per gear pair a flank friction coefficient mu in [0, 0.1] or an efficiency in
+    [0.85, 1]; per joint, now and then, bearing friction (catalogue-like: mu up to 0.005,
+    diameter 10-80 mm, drag); per actuator, now and then, rotor viscous and Coulomb
+    friction; a speed scale. (Bearing friction that grows faster than the load it
+    causes, a self-locking joint, has no solution: the tests count such cases.)"""
+    case = draw(mechanisms(max_n))
+    raw = copy.deepcopy(case.raw)
+    for g in (raw.get("gears") or {}).values():
+        if draw(st.booleans()):
+            g["friction"] = {"mu": draw(fl(0.0, 0.1))}
+        else:
+            g["efficiency"] = draw(fl(0.85, 1.0))
+    for j in raw["joints"].values():
+        if draw(st.integers(0, 2)):
+            b = j.setdefault("bearing", {})
+            b["friction"] = {"mu": draw(fl(0.0, 0.005)), "diameter": draw(fl(0.01, 0.08)),
+                             "drag": draw(fl(0.0, 0.2))}
+    for a in raw["actuators"].values():
+        if draw(st.booleans()):
+            a["friction"] = {"viscous": draw(fl(0.0, 0.01)), "coulomb": draw(fl(0.0, 0.2))}
+    raw["friction_speed_scale"] = draw(st.sampled_from([1e-3, 1e-2, 0.1, 1.0]))
+    return Case(raw=raw, info={**case.info, "friction": True})

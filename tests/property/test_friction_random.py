@@ -1,0 +1,69 @@
+"""Friction on random valid mechanisms (``strategies.frictional_mechanisms``): the
+two-step fixed point against the simultaneous method's own friction law, every output,
+1e-9 of each column's peak; the power balance P_in - dE/dt - P_loss = 0 with every loss
+>= 0."""
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from hypothesis import assume, event, given, strategies as st
+
+import grmtool
+
+from .conftest import budget
+from .strategies import STATS, frictional_mechanisms, motions
+from .test_random_mechanisms import (FLOOR, REL, _extra_load, differences, outputs,
+                                     workdir, write)  # noqa: F401 (workdir: a fixture)
+
+
+def _load(case, workdir):
+    try:
+        return grmtool.load_mechanism(write(case.raw, workdir / "friction.yaml"))
+    except grmtool.MechanismError as exc:
+        if "structure matrix is singular" in str(exc):
+            assume(False)           # the frictionless suite checks these refusals
+        if "cannot be reached by friction" in str(exc):
+            STATS["friction:rejected (unreachable efficiency)"] += 1
+            event("rejected: unreachable mesh efficiency")
+            assume(False)
+        raise
+
+
+@budget(15)
+@given(case=frictional_mechanisms(), data=st.data())
+def test_friction_two_step_equals_simultaneous(case, data, workdir):
+    mech = _load(case, workdir)
+    STATS["examples:friction_two_step_vs_simultaneous"] += 1
+    theta, theta_d, theta_dd = data.draw(motions(mech.n_primary), label="motion")
+    lf, lm = _extra_load(data, len(theta))
+
+    def run(**kw):
+        return grmtool.inverse_dynamics(mech, theta, theta_d, theta_dd, load_force=lf,
+                                        load_moment=lm, **kw)
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ref = run(method="two-step", engine="numpy")
+        sim = run(method="simultaneous")
+    locked = [str(w.message) for w in caught if "did not converge" in str(w.message)]
+    if locked:
+        # a self-locking case (no fixed point: bearing friction grows faster than the
+        # load it causes): both methods must say so, and the case is counted, not compared
+        assert len(locked) == 2, locked
+        STATS["friction:no fixed point (self-locking), both methods warn"] += 1
+        event("friction: no fixed point")
+        assume(False)
+    assert sim.inconsistent is None or not np.any(sim.inconsistent)
+    diff = differences(outputs(ref), outputs(sim), REL, "friction: two-step vs simultaneous",
+                       case)
+    assert not diff, diff
+    if mech.has_friction:
+        fr = ref.friction
+        assert fr.change <= 1e-12
+        for loss in (fr.mesh_loss, fr.bearing_loss, fr.rotor_loss):
+            assert loss.size == 0 or loss.min() >= 0
+        scale = max(np.abs(ref.motor_power.array).max(initial=0), FLOOR)
+        assert np.abs(ref.power_residual).max() <= 1e-9 * scale
+        peak = max(np.abs(sim.friction.power_loss).max(), FLOOR)
+        assert np.abs(fr.power_loss - sim.friction.power_loss).max() <= REL * peak
