@@ -105,6 +105,11 @@ LOADER_RULES: dict[str, tuple[str, str]] = {
                                               " secondary links are not tied to the joints"
                                               " (two pairs between the same links, say).",
                                               "Fix which links the pairs join."),
+    "gear-friction-and-efficiency": ("A gear pair with both loss forms, friction: {mu} and"
+                                     " efficiency.", "Keep one: the flank friction coefficient"
+                                     " or the measured efficiency."),
+    "gear-efficiency-above-one": ("A mesh efficiency above 1.", "Give the efficiency as a"
+                                  " fraction in (0, 1], e.g. 0.985."),
     "joint-dh-and-axis": ("A joint placed both by dh and by origin/axis.", "Keep one form."),
     "joint-origin-without-axis": ("A joint with an origin but no axis (URDF's default [1, 0, 0]"
                                   " is not assumed).", "Give axis: [x, y, z]."),

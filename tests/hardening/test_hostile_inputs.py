@@ -76,6 +76,11 @@ def _text(name: str, text: str | bytes):
     return make
 
 
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
 def _mech_text(*pairs):
     return _text("mech.yaml", mutate(P, *pairs))
 
@@ -740,6 +745,17 @@ CASES: list[Case] = [
          "Drop --engine, or use --engine numpy.",
          args=_cmd("analyze", PAPER, "{good}", "--out", "{out}", "--method", "simultaneous",
                    "--engine", "generated")),
+    Case("engine-without-friction", CMD, lambda folder: None, "--engine", None,
+         ("engine 'generated' has no friction model yet", "friction runs on the numpy engine"),
+         "A compiled engine asked for a mechanism with friction (meshes, bearings or rotors):"
+         " friction runs on the numpy engine this round.",
+         "Drop --engine (auto takes numpy), or use --engine numpy, or --no-friction.",
+         args=lambda folder, made: [
+             "analyze", _write(folder / "friction.yaml", mutate(P, (
+                 "carrier: base,   contact: [-0.08, 0, -0.05],  pressure_angle: 20}",
+                 "carrier: base,   contact: [-0.08, 0, -0.05],  pressure_angle: 20,"
+                 " efficiency: 0.98}"))),
+             good_trajectory(folder), "--out", folder / "out", "--engine", "generated"]),
     Case("missing-out", CMD, lambda folder: None, None, None, ("Missing option '--out'",),
          "A required option is missing.", "See `grmtool analyze --help`.",
          args=_cmd("analyze", PAPER, "{good}")),

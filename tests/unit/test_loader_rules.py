@@ -217,6 +217,16 @@ CASES = [
     pytest.param([("  g73: {links: [shaft7, hand], teeth: [20, 40], carrier: upper, contact: [-0.05, 0, -0.025], pressure_angle: 20}", G45)],
                  "gears", "gears:", ["do not determine the rotation", "m6, shaft7"],
                  id="gear-pairs-leave-secondary-links-free"),
+    # ---- friction (docs/theory.md section 10)
+    pytest.param([("contact: [-0.05, 0, -0.025], pressure_angle: 20}",
+                   "contact: [-0.05, 0, -0.025], pressure_angle: 20, friction: {mu: 0.05},"
+                   " efficiency: 0.98}")],
+                 "gears.g73", "  g73:", ["either friction: {mu: ...} or efficiency"],
+                 id="gear-friction-and-efficiency"),
+    pytest.param([("contact: [-0.05, 0, -0.025], pressure_angle: 20}",
+                   "contact: [-0.05, 0, -0.025], pressure_angle: 20, efficiency: 1.2}")],
+                 "gears.g73.efficiency", "  g73:", ["less than or equal to 1"],
+                 id="gear-efficiency-above-one"),
     # ---- joints placed by origin and axis (docs/formats.md, "Joint frames")
     pytest.param([("  waist:    {parent: base,   child: column, dh: {a: 0,     alpha: 90, d: 0.40,  theta: 0}}", "  waist:    {parent: base, child: column, dh: {d: 0.4}, axis: [0, 0, 1]}")],
                  "joints.waist", "  waist:", ["either by dh or by origin and axis"],
