@@ -1,0 +1,107 @@
+"""Friction through the commands: analyze writes the loss columns and summary, its power
+residual stays ~0, --no-friction gives the frictionless files; report sizes from the lossy
+torques (or the frictionless ones with --no-friction); a compiled engine is refused."""
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cli_helpers import ROOT, error_line, ok, run, short_trajectory
+
+sys.path.insert(0, str(ROOT / "tests" / "sizing"))
+from test_report_cli import ROTARY  # noqa: E402
+
+FRICTION = ROOT / "mechanisms" / "friction" / "bendix-wrist-friction.yaml"
+BENDIX = ROOT / "mechanisms" / "bendix-wrist.yaml"
+
+
+def table(path: Path) -> tuple[list[str], np.ndarray]:
+    with open(path) as fh:
+        rows = list(csv.reader(fh))
+    return rows[0], np.array(rows[1:], dtype=float)
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("friction-cli")
+    traj = short_trajectory(BENDIX, folder)
+    outs = {}
+    for name, mech, extra in (("lossy", FRICTION, []), ("off", FRICTION, ["--no-friction"]),
+                              ("plain", BENDIX, [])):
+        outs[name] = folder / name
+        ok("analyze", mech, traj, "--out", outs[name], "--no-plots", "--no-spectra", *extra)
+    return outs
+
+
+def test_analyze_writes_losses(runs):
+    out = runs["lossy"]
+    head, g = table(out / "gears.csv")
+    pairs = ["g41", "g56", "g78", "g63", "g83"]
+    assert head[-5:] == [f"{p}.loss" for p in pairs]
+    assert g[:, -5:].min() >= 0
+    head_b, b = table(out / "bearings.csv")
+    assert "j1.friction_torque" in head_b and "j1.friction_loss" in head_b
+    head_c, c = table(out / "checks.csv")
+    assert head_c[-1] == "power_loss"
+    loss = c[:, -1]
+    assert loss.min() >= 0 and loss.max() > 0
+    mesh = g[:, -5:].sum(axis=1)
+    bearing = b[:, [i for i, h in enumerate(head_b) if h.endswith(".friction_loss")]].sum(axis=1)
+    assert np.all(loss >= mesh + bearing - 1e-9 * loss.max())       # + the rotors
+    s = json.loads((out / "summary.json").read_text())
+    assert s["residuals"]["power_residual_relative"] < 1e-12
+    fr = s["friction"]
+    assert set(fr["lines"]) == {"M1", "M2", "M3"}
+    for line in fr["lines"].values():
+        assert 0.95 < line["mean_efficiency"] < 1.0
+    assert fr["fixed_point"]["relative_change"] <= 1e-12
+
+
+def test_no_friction_equals_the_frictionless_file(runs):
+    for name in ("actuators.csv", "gears.csv", "bearings.csv", "checks.csv"):
+        assert (runs["off"] / name).read_text() == (runs["plain"] / name).read_text(), name
+    assert "friction" not in json.loads((runs["off"] / "summary.json").read_text())
+    _, lossy = table(runs["lossy"] / "actuators.csv")
+    _, plain = table(runs["plain"] / "actuators.csv")
+    assert np.abs(lossy - plain).max() > 1e-3
+
+
+def test_compiled_engine_refused(tmp_path):
+    traj = short_trajectory(BENDIX, tmp_path)
+    for engine in ("generated", "compiled"):
+        line = error_line(run("analyze", FRICTION, traj, "--out", tmp_path / engine,
+                              "--engine", engine))
+        assert "friction runs on the numpy engine" in line
+        assert not (tmp_path / engine).exists()
+    ok("analyze", FRICTION, traj, "--out", tmp_path / "gen-off", "--no-plots", "--no-spectra",
+       "--no-friction", "--engine", "numpy")
+
+
+def test_report_uses_lossy_torques(tmp_path):
+    lossy = tmp_path / "lossy.yaml"
+    lossy.write_text(ROTARY.replace("pressure_angle: 20,\n", "pressure_angle: 20, efficiency: 0.9,\n"))
+    assert "efficiency: 0.9" in lossy.read_text()
+    t = np.linspace(0.0, 2.0, 201)
+    peaks = {}
+    for speed in (0.5, -0.5):
+        traj = tmp_path / f"turn{speed}.csv"
+        np.savetxt(traj, np.column_stack([t, speed * t, np.full_like(t, speed), np.zeros_like(t)]),
+                   delimiter=",", header="t,turn,turn_d,turn_dd", comments="", fmt="%.17g")
+        for name, extra in (("lossy", []), ("off", ["--no-friction"])):
+            out = tmp_path / f"{name}{speed}"
+            r = run("report", lossy, traj, "--out", out, "--no-plots", *extra)
+            assert r.exit_code in (0, 1, 3), r.stderr
+            _, a = table(out / "actuators.csv")
+            peaks[name, speed] = np.abs(a[:, 1]).max()
+    # constant speed: the environment's 80 N m on the table through 20:80 (ratio 4), at
+    # eta = 0.9. Turning +: the load drives (back-driven motor, 80/4 eta); turning -: the
+    # motor lifts the load (80/4/eta)
+    for speed in (0.5, -0.5):
+        assert peaks["off", speed] == pytest.approx(80 / 4, rel=1e-9)
+    assert peaks["lossy", 0.5] == pytest.approx(80 / 4 * 0.9, rel=1e-9)
+    assert peaks["lossy", -0.5] == pytest.approx(80 / 4 / 0.9, rel=1e-9)
