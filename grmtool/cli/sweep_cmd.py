@@ -62,6 +62,9 @@ def sweep(
     max_variants: Annotated[int, typer.Option(
         "--max-variants", metavar="N", help="Refuse a sweep of more variants than this (a typo"
                                             " in a range's num would ask for billions).")] = 100_000,
+    no_friction: Annotated[bool, typer.Option(
+        "--no-friction", help="Leave out the mechanism file's friction in every variant (the"
+                              " frictionless model, for comparison).")] = False,
 ):
     """Run a design sweep: every variant of a mechanism over the same trajectories, on a
     Dask cluster; write one table row per variant, a Pareto picture, and print the best."""
@@ -74,6 +77,9 @@ def sweep(
                          " workers its owner started", key="--workers")
     con = _console()
     plan = plan_sweep(sweep_file, max_variants=max_variants)
+    if no_friction:
+        from ..sweep.run import without_friction
+        plan = without_friction(plan)
     view = choose_view(plan, x=x, y=y, objective=objective, maximize=maximize, top=top)
     n_traj = len(plan.context.trajectories)
     con.print(f"{plan.spec.name or sweep_file.stem}: {plan.n} variants"

@@ -160,6 +160,27 @@ def sweep_engine(engine: str, samples: int) -> str:
     return "compiled" if HAVE_NUMBA and _generic_worth_it(samples) else "numpy"
 
 
+def without_friction(plan: "SweepPlan") -> "SweepPlan":
+    """The plan with every friction key left out of the base mechanism (``--no-friction``);
+    its fingerprint says so, so a folder of the lossy sweep is not resumed by it."""
+    import copy
+    base = copy.deepcopy(plan.context.base)
+    for g in (base.get("gears") or {}).values():
+        if isinstance(g, dict):
+            g.pop("friction", None)
+            g.pop("efficiency", None)
+    for j in (base.get("joints") or {}).values():
+        if isinstance(j, dict) and isinstance(j.get("bearing"), dict):
+            j["bearing"].pop("friction", None)
+    for a in (base.get("actuators") or {}).values():
+        if isinstance(a, dict):
+            a.pop("friction", None)
+    base.pop("friction_speed_scale", None)
+    return replace(plan, context=replace(plan.context, base=base),
+                   mechanism=plan.mechanism.without_friction(),
+                   fingerprint=plan.fingerprint + ":no-friction")
+
+
 def _base_has_friction(base: dict) -> bool:
     """True when the base mechanism's data gives any friction (runs on numpy this round)."""
     def has(d, *keys):

@@ -105,3 +105,31 @@ def test_report_uses_lossy_torques(tmp_path):
         assert peaks["off", speed] == pytest.approx(80 / 4, rel=1e-9)
     assert peaks["lossy", 0.5] == pytest.approx(80 / 4 * 0.9, rel=1e-9)
     assert peaks["lossy", -0.5] == pytest.approx(80 / 4 / 0.9, rel=1e-9)
+
+
+def test_sweep_with_and_without_friction(tmp_path):
+    """A sweep of a mechanism with friction runs on numpy under --engine auto and gives the
+    lossy metrics; --no-friction gives the frictionless file's."""
+    paper = (ROOT / "mechanisms" / "paper-3dof.yaml").read_text()
+    lossy = paper.replace("carrier: base,   contact: [-0.08, 0, -0.05],  pressure_angle: 20}",
+                          "carrier: base,   contact: [-0.08, 0, -0.05],  pressure_angle: 20,"
+                          " efficiency: 0.9}")
+    assert lossy != paper
+    reach = (ROOT / "mechanisms" / "paper-3dof-reach.csv").read_text().splitlines()
+    (tmp_path / "reach.csv").write_text("\n".join(reach[:201]) + "\n")
+    tables = {}
+    for name, text in (("lossy", lossy), ("plain", paper)):
+        (tmp_path / f"{name}.yaml").write_text(text)
+        (tmp_path / f"{name}-sweep.yaml").write_text(
+            f"name: s\nmechanism: {name}.yaml\ntrajectories: [reach.csv]\nparameters:\n"
+            "  - {path: \"gravity[2]\", name: gz, range: {start: -9.81, stop: -5, num: 2}}\n"
+            "samples: {method: grid}\nmetrics: [rms_torque]\n")
+    for name, sweep, extra in (("lossy", "lossy", []), ("off", "lossy", ["--no-friction"]),
+                               ("plain", "plain", [])):
+        ok("sweep", tmp_path / f"{sweep}-sweep.yaml", "--out", tmp_path / name, "--workers", "0",
+           "--no-plot", "--format", "csv", *extra)
+        head, *rows = list(csv.reader(open(tmp_path / name / "results.csv")))
+        cols = [i for i, h in enumerate(head) if h.startswith("rms_torque.")]
+        tables[name] = np.array([[float(r[i]) for i in cols] for r in rows])
+    assert np.array_equal(tables["off"], tables["plain"])
+    assert np.abs(tables["lossy"] - tables["plain"]).max() > 1e-3 * np.abs(tables["plain"]).max()
