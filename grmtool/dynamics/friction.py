@@ -115,31 +115,55 @@ def friction_moments(mech, motion, couple: np.ndarray, bearing: np.ndarray,
 def two_step_with_friction(mech, motion, force0, moment0):
     """The fixed point of the two steps with friction. Returns (t, xi, f_local, n_local,
     mesh_local, FrictionLoads)."""
-    from .kinematics import joint_axes
-    from .loads import mesh_placement
-    from .two_step import reactions, solve_step1, step1_rhs
+    from .kinematics import joint_axes, joint_frames
+    from .loads import mesh_force_local, mesh_placement
+    from .two_step import solve_step1, step1_rhs, subtree_sum
     fm, gs = mech.friction, mech.gears
     m = gs.count
     N = force0.shape[0]
     rate = motion.joint_rate
     omega_jc = rate @ gs.rotation_j.T
     if m:
-        frames, _ = mesh_placement(mech, motion)
+        frames, points = mesh_placement(mech, motion)
         w_world = np.einsum("nmij,mj->nmi", frames, fm.couple_dir)
     else:
-        w_world = np.zeros((N, 0, 3))
+        frames, points, w_world = np.zeros((N, 0, 3, 3)), np.zeros((N, 0, 3)), np.zeros((N, 0, 3))
     axis, _ = joint_axes(mech, motion)
-    x = solve_step1(mech, step1_rhs(mech, motion, force0, moment0))
-    f_loc, n_loc, mesh_local = reactions(mech, motion, force0, moment0, x[:, :m], x[:, m:])
+    rot, centre = joint_frames(mech, motion)
+    rhs0 = step1_rhs(mech, motion, force0, moment0)
+
+    def reactions(t, moment):
+        """Step 2 with the placements computed once (as two_step.reactions)."""
+        local = mesh_force_local(mech, t)
+        force, mom = np.array(force0), np.array(moment)
+        if m:
+            g = np.einsum("nmij,nmj->nmi", frames, local)
+            pm = np.cross(points, g)
+            for u in range(m):
+                j, k = gs.link_j[u], gs.link_k[u]
+                force[:, j] -= g[:, u]
+                mom[:, j] -= pm[:, u]
+                force[:, k] += g[:, u]
+                mom[:, k] += pm[:, u]
+        f_sub = subtree_sum(mech.parent, force)[:, 1:]
+        m_sub = subtree_sum(mech.parent, mom)[:, 1:]
+        n_centre = m_sub - np.cross(centre, f_sub)
+        return (np.einsum("njik,nji->njk", rot, f_sub),
+                np.einsum("njik,nji->njk", rot, n_centre), local)
+
+    x = solve_step1(mech, rhs0)
+    f_loc, n_loc, mesh_local = reactions(x[:, :m], moment0)
     change, it = np.inf, 0
     for it in range(1, MAX_ITERATIONS + 1):
         t_used = x[:, :m]
         c = mesh_couple(fm, gs.radius_j, t_used, omega_jc)
         bearing, rotor = joint_friction(fm, mech.actuator_joint, rate, f_loc, n_loc)
-        moment1 = moment0 - friction_moments(mech, motion, c, bearing, rotor, w_world, axis)
-        x_new = solve_step1(mech, step1_rhs(mech, motion, force0, moment1))
-        f_loc, n_loc, mesh_local = reactions(mech, motion, force0, moment1, x_new[:, :m],
-                                             x_new[:, m:])
+        ext = friction_moments(mech, motion, c, bearing, rotor, w_world, axis)
+        # step 1: the friction moments are known moments on each subtree (pure couples:
+        # their moment about any point of the axis is the same)
+        rhs = rhs0 - np.einsum("nji,nji->nj", axis, subtree_sum(mech.parent, ext)[:, 1:])
+        x_new = solve_step1(mech, rhs)
+        f_loc, n_loc, mesh_local = reactions(x_new[:, :m], moment0 - ext)
         change = _relative_change(x, x_new, m)
         x = x_new
         if change <= TOLERANCE:
