@@ -201,6 +201,8 @@ def analyze(
         load_time = time.perf_counter() - tic
         extra = {"inputs": {"mechanism": str(mechanism), "trajectory": str(trajectory),
                             "space": space.value, "angle_unit": angle_unit.value}}
+        if no_friction:                      # the file's friction left out (recorded)
+            extra["inputs"]["no_friction"] = True
         if method == MethodChoice.simultaneous and engine.value not in ("auto", "numpy"):
             from ..errors import GrmError
             raise GrmError(f"--engine {engine.value} runs only the two-step method; the simultaneous"

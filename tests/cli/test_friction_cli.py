@@ -65,10 +65,19 @@ def test_analyze_writes_losses(runs):
 def test_no_friction_equals_the_frictionless_file(runs):
     for name in ("actuators.csv", "gears.csv", "bearings.csv", "checks.csv"):
         assert (runs["off"] / name).read_text() == (runs["plain"] / name).read_text(), name
-    assert "friction" not in json.loads((runs["off"] / "summary.json").read_text())
+    off = json.loads((runs["off"] / "summary.json").read_text())
+    assert "friction" not in off and off["inputs"]["no_friction"] is True
     _, lossy = table(runs["lossy"] / "actuators.csv")
     _, plain = table(runs["plain"] / "actuators.csv")
     assert np.abs(lossy - plain).max() > 1e-3
+
+
+def test_friction_model_is_immutable():
+    import grmtool
+    fm = grmtool.load_mechanism(FRICTION).friction
+    for name in ("mesh_efficiency", "couple_dir", "bearing_mu", "rotor_coulomb"):
+        with pytest.raises(ValueError):
+            getattr(fm, name)[0] = 0.0
 
 
 def test_compiled_engine_refused(tmp_path):
