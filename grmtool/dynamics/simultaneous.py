@@ -96,61 +96,60 @@ def balance_rhs(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star:
 
 def simultaneous(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star: np.ndarray,
                  load_force: np.ndarray | None = None, load_moment: np.ndarray | None = None,
-                 chunk: int | None = None) -> SimultaneousSolution:
-    """Solve all balance equations together, per sample (batched, in chunks)."""
+                 chunk: int | None = None,
+                 applied_moments: np.ndarray | None = None) -> SimultaneousSolution:
+    """Solve all balance equations together, per sample (batched, in chunks).
+    ``applied_moments``: known extra moments (N, L-1, 3) on the moving links (world)."""
+    if mech.has_friction and applied_moments is None:     # friction hook (section 10)
+        return _with_friction(mech, motion, f_star, n_star, load_force, load_moment, chunk)
     N = f_star.shape[0]
     J, m, na = mech.n_joints, mech.gears.count, mech.n_actuators
     if chunk is None:                 # bounded memory whatever the mechanism's size
         chunk = max(1, MATRIX_BYTES // (8 * (6 * J) ** 2))
     rhs = balance_rhs(mech, motion, f_star, n_star, load_force, load_moment)
+    if applied_moments is not None:
+        rhs = rhs.reshape(N, J, 6).copy()
+        rhs[:, :, 3:] -= applied_moments
+        rhs = rhs.reshape(N, 6 * J)
     jrot, jcentre = joint_frames(mech, motion)
     if m:
         mframes, mpoints = mesh_placement(mech, motion)
     else:
         mframes, mpoints = np.zeros((N, 0, 3, 3)), np.zeros((N, 0, 3))
-
-    def solve_all(rhs):
-        x = np.zeros((N, 6 * J))
-        inconsistent = np.zeros(N, dtype=bool)
-        iterations = 0
-        for start in range(0, N, chunk):
-            sl = slice(start, min(N, start + chunk))
-            n_c = sl.stop - sl.start
-            sign = np.ones((n_c, m))
-            todo = np.arange(n_c)
-            for it in range(MAX_SIGN_ITERATIONS):
-                iterations = max(iterations, it + 1)
-                idx = todo + sl.start
-                M = _assemble(mech, motion.com[idx], jrot[idx], jcentre[idx], mframes[idx],
-                              mpoints[idx], sign[todo])
-                sol = np.linalg.solve(M, rhs[idx][..., None])[..., 0]
-                x[idx] = sol
-                t = sol[:, 5 * J + na:]
-                if m == 0:              # no gear pairs: the system is linear, one solve
-                    todo = todo[:0]
-                    break
-                scale = np.maximum(np.abs(t).max(axis=1, keepdims=True), 1e-300)
-                new = np.where(np.abs(t) <= 1e-12 * scale, sign[todo], np.sign(t))
-                changed = np.any(new != sign[todo], axis=1)
-                sign[todo] = new
-                todo = todo[changed]
-                if todo.size == 0:
-                    break
-            inconsistent[todo + sl.start] = True
-        return x, inconsistent, iterations
-
-    x, inconsistent, iterations = solve_all(rhs)
-    fr = None
-    if mech.has_friction:                 # friction: the fixed point of the whole system
-        x, inconsistent, iterations, fr = _friction_fixed_point(mech, motion, rhs, x, jrot,
-                                                                mframes, solve_all)
+    x = np.zeros((N, 6 * J))
+    inconsistent = np.zeros(N, dtype=bool)
+    iterations = 0
+    for start in range(0, N, chunk):
+        sl = slice(start, min(N, start + chunk))
+        n_c = sl.stop - sl.start
+        sign = np.ones((n_c, m))
+        todo = np.arange(n_c)
+        for it in range(MAX_SIGN_ITERATIONS):
+            iterations = max(iterations, it + 1)
+            idx = todo + sl.start
+            M = _assemble(mech, motion.com[idx], jrot[idx], jcentre[idx], mframes[idx],
+                          mpoints[idx], sign[todo])
+            sol = np.linalg.solve(M, rhs[idx][..., None])[..., 0]
+            x[idx] = sol
+            t = sol[:, 5 * J + na:]
+            if m == 0:              # no gear pairs: the system is linear, one solve
+                todo = todo[:0]
+                break
+            scale = np.maximum(np.abs(t).max(axis=1, keepdims=True), 1e-300)
+            new = np.where(np.abs(t) <= 1e-12 * scale, sign[todo], np.sign(t))
+            changed = np.any(new != sign[todo], axis=1)
+            sign[todo] = new
+            todo = todo[changed]
+            if todo.size == 0:
+                break
+        inconsistent[todo + sl.start] = True
     reac = x[:, :5 * J].reshape(N, J, 5)
     xi = x[:, 5 * J:5 * J + na]
     t = x[:, 5 * J + na:]
     moment = np.zeros((N, J, 3))
     moment[:, :, :2] = reac[:, :, 3:]
     moment[:, mech.actuator_joint, 2] = xi
-    return SimultaneousSolution(t, xi, reac[:, :, :3], moment, inconsistent, iterations, fr)
+    return SimultaneousSolution(t, xi, reac[:, :, :3], moment, inconsistent, iterations)
 
 
 # ---- friction (docs/theory.md section 10), from the balance equations' own unknowns ----
@@ -158,15 +157,15 @@ FRICTION_TOLERANCE = 1e-12
 FRICTION_MAX_ITERATIONS = 60
 
 
-def _friction_terms(mech: Mechanism, motion: LinkMotion, x: np.ndarray, jrot, mframes):
-    """Friction moments on every moving link (N, L-1, 3), world, for the solution ``x``
+def _friction_terms(mech: Mechanism, motion: LinkMotion, sol: SimultaneousSolution, jrot,
+                    mframes):
+    """Friction moments on every moving link (N, L-1, 3), world, for the solution ``sol``
     (the law written out in the world frame), and the loss powers."""
     from .friction import FrictionLoads
     fm, gs = mech.friction, mech.gears
-    N, J, na, m = x.shape[0], mech.n_joints, mech.n_actuators, gs.count
+    N, J, m = sol.tangential.shape[0], mech.n_joints, gs.count
     L = mech.n_links
-    reac = x[:, :5 * J].reshape(N, J, 5)
-    t = x[:, 5 * J + na:]
+    t = sol.tangential
     ext = np.zeros((N, L, 3))
     # meshes: the contact force f on j's gear moved by s along the pitch tangent y adds the
     # couple s y x f on j's gear and its opposite on k's; per unit s|t| that is w
@@ -203,8 +202,8 @@ def _friction_terms(mech: Mechanism, motion: LinkMotion, x: np.ndarray, jrot, mf
         mesh_input[:, u] = np.maximum(np.abs(into_j), np.abs(into_k))
     # joints: bearings (load from the reactions) and rotors, axial, parent on child
     rate = motion.joint_rate
-    f = reac[:, :, :3]
-    tilt = np.hypot(reac[:, :, 3], reac[:, :, 4])
+    f = sol.joint_force
+    tilt = np.hypot(sol.joint_moment[:, :, 0], sol.joint_moment[:, :, 1])
     load = np.hypot(f[..., 0], f[..., 1]) + np.abs(f[..., 2]) + 2 * tilt / fm.bearing_diameter
     bearing = -(fm.bearing_mu * load * fm.bearing_diameter / 2 + fm.bearing_drag) \
         * np.tanh(rate / fm.speed_scale)
@@ -221,21 +220,25 @@ def _friction_terms(mech: Mechanism, motion: LinkMotion, x: np.ndarray, jrot, mf
     return ext[:, 1:], loads
 
 
-def _friction_fixed_point(mech, motion, rhs, x, jrot, mframes, solve_all):
+def _with_friction(mech, motion, f_star, n_star, load_force, load_moment, chunk):
+    """The fixed point of the whole system with the friction moments as known applied
+    moments, from the frictionless solution."""
     from dataclasses import replace
-    N, J, na = x.shape[0], mech.n_joints, mech.n_actuators
+    N = f_star.shape[0]
+    jrot, _ = joint_frames(mech, motion)
+    mframes = (mesh_placement(mech, motion)[0] if mech.gears.count
+               else np.zeros((N, 0, 3, 3)))
+    args = (motion, f_star, n_star, load_force, load_moment, chunk)
+    sol = simultaneous(mech, *args, applied_moments=np.zeros((N, mech.n_joints, 3)))
     change, it = np.inf, 0
     for it in range(1, FRICTION_MAX_ITERATIONS + 1):
-        ext, loads = _friction_terms(mech, motion, x, jrot, mframes)
-        r = rhs.reshape(N, J, 6).copy()
-        r[:, :, 3:] -= ext                 # the friction moments are applied, known moments
-        x_new, inconsistent, sign_its = solve_all(r.reshape(N, 6 * J))
+        ext, loads = _friction_terms(mech, motion, sol, jrot, mframes)
+        new = simultaneous(mech, *args, applied_moments=ext)
         change = 0.0
-        for part in (slice(5 * J, 5 * J + na), slice(5 * J + na, 6 * J)):
-            a, b = x[:, part], x_new[:, part]
+        for a, b in ((sol.motor_torque, new.motor_torque), (sol.tangential, new.tangential)):
             if a.size:
                 change = max(change, float(np.abs(b - a).max() / max(np.abs(b).max(), 1e-300)))
-        x = x_new
+        sol = new
         if change <= FRICTION_TOLERANCE:
             break
     else:
@@ -243,4 +246,4 @@ def _friction_fixed_point(mech, motion, rhs, x, jrot, mframes, solve_all):
         warnings.warn(f"friction: the simultaneous fixed point did not converge in"
                       f" {FRICTION_MAX_ITERATIONS} iterations (last relative change {change:.3g})",
                       RuntimeWarning, stacklevel=3)
-    return x, inconsistent, sign_its, replace(loads, iterations=it, change=change)
+    return replace(sol, friction=replace(loads, iterations=it, change=change))
