@@ -223,3 +223,22 @@ def test_compiled_engine_refused_with_friction():
             inverse_dynamics(mech, q, q, q, engine=engine)
     assert inverse_dynamics(mech, q, q, q).friction is not None          # auto: numpy
     assert inverse_dynamics(mech.without_friction(), q, q, q).friction is None
+
+
+@pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
+def test_each_mesh_passes_eta_of_its_input(path):
+    """Spur, internal and bevel pairs alike: where the power through a mesh is clearly
+    one way (|sigma| = 1), the driven gear gets eta of what the driving gear gives: loss =
+    (1 - eta) x input, from the simultaneous method's world-frame powers of the couple."""
+    mech = shipped(path, bearing_mu=0.0, bearing_drag=0.0, rotor_viscous=0.0, rotor_coulomb=0.0,
+                   speed_scale=1e-6)
+    th = motion(mech, seed=11)
+    s = inverse_dynamics(mech, *th, method="simultaneous")
+    eta = mech.friction.mesh_efficiency
+    fr = s.friction
+    clear = fr.mesh_input > 1e-6 * fr.mesh_input.max()
+    assert clear.sum() > 0.5 * clear.size
+    np.testing.assert_allclose(fr.mesh_loss[clear], ((1 - eta) * fr.mesh_input)[clear],
+                               rtol=1e-9)
+    kinds = set(mech.gears.kind)
+    assert kinds <= {"external", "internal", "bevel"}
