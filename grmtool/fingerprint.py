@@ -33,11 +33,30 @@ def _canonical(x):
     return str(x)
 
 
+def _drop_unset_friction(data: dict) -> None:
+    """Leave out the friction keys (added later to the format) while they hold their
+    defaults, so that a file without friction keeps the fingerprint it always had."""
+    if data.get("friction_speed_scale") == 0.01:
+        data.pop("friction_speed_scale")
+    for g in (data.get("gears") or {}).values():
+        for k in ("friction", "efficiency"):
+            if g.get(k, 0) is None:
+                g.pop(k)
+    for j in (data.get("joints") or {}).values():
+        b = j.get("bearing")
+        if isinstance(b, dict) and b.get("friction", 0) is None:
+            b.pop("friction")
+    for a in (data.get("actuators") or {}).values():
+        if a.get("friction", 0) is None:
+            a.pop("friction")
+
+
 def mechanism_fingerprint(spec) -> str:
     """``sha256:<hex>`` of a validated :class:`~grmtool.schema.mechanism.MechanismSpec`."""
     data = spec.model_dump(mode="json")
     for k in IGNORED_KEYS:
         data.pop(k, None)
+    _drop_unset_friction(data)
     text = json.dumps(_canonical(data), sort_keys=True, separators=(",", ":"), allow_nan=True)
     return "sha256:" + hashlib.sha256(text.encode()).hexdigest()
 

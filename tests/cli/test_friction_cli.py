@@ -142,3 +142,19 @@ def test_sweep_with_and_without_friction(tmp_path):
         tables[name] = np.array([[float(r[i]) for i in cols] for r in rows])
     assert np.array_equal(tables["off"], tables["plain"])
     assert np.abs(tables["lossy"] - tables["plain"]).max() > 1e-3 * np.abs(tables["plain"]).max()
+
+
+def test_fingerprint_sees_friction_but_not_its_absence():
+    """A file without friction keys keeps its fingerprint (the golden outputs check the
+    values); any friction key that changes a result is seen."""
+    import grmtool
+    from grmtool.fingerprint import mechanism_fingerprint
+    plain = grmtool.load_mechanism(BENDIX).spec
+    lossy = grmtool.load_mechanism(FRICTION).spec
+    assert mechanism_fingerprint(plain) != mechanism_fingerprint(lossy)
+    data = plain.model_dump()
+    data["gears"]["g41"]["efficiency"] = 0.99
+    from grmtool.schema import MechanismSpec
+    assert mechanism_fingerprint(MechanismSpec.model_validate(data)) != mechanism_fingerprint(plain)
+    data["gears"]["g41"]["efficiency"] = None
+    assert mechanism_fingerprint(MechanismSpec.model_validate(data)) == mechanism_fingerprint(plain)
