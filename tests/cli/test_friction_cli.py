@@ -158,3 +158,33 @@ def test_fingerprint_sees_friction_but_not_its_absence():
     assert mechanism_fingerprint(MechanismSpec.model_validate(data)) != mechanism_fingerprint(plain)
     data["gears"]["g41"]["efficiency"] = None
     assert mechanism_fingerprint(MechanismSpec.model_validate(data)) == mechanism_fingerprint(plain)
+
+
+def test_duty_cycle_with_friction(tmp_path):
+    """A duty-cycle file (several motions) with friction: each motion's folder has the
+    loss columns, and the report over the mixture runs on the lossy loads."""
+    d = tmp_path
+    sized = ROOT / "mechanisms" / "paper-3dof-sized.yaml"
+    text = sized.read_text()
+    lossy = d / "lossy.yaml"
+    lossy.write_text(text.replace("\nactuators:", "\nfriction_speed_scale: 0.02\nactuators:", 1)
+                     .replace("  M1: {joint: j4", "  M1: {friction: {coulomb: 0.05}, joint: j4", 1))
+    assert grmtool_has_friction(lossy)
+    ok("trajectory", sized, "--out", d / "pick.csv", "--via", "60,20,-30", "--return",
+       "--duration", "0.4", "--rate", "200")
+    ok("trajectory", sized, "--out", d / "tool.csv", "--via", "-90,40,10", "--return",
+       "--duration", "0.5", "--rate", "200")
+    duty = d / "duty.yaml"
+    duty.write_text("mixture:\n  - name: pick\n    trajectory: pick.csv\n    share: 0.7\n"
+                    "  - name: tool\n    trajectory: tool.csv\n    share: 0.3\n")
+    ok("analyze", lossy, duty, "--out", d / "a", "--no-plots")
+    for motion in ("pick", "tool"):
+        head, c = table(d / "a" / motion / "checks.csv")
+        assert head[-1] == "power_loss" and c[:, -1].max() > 0
+    r = run("report", lossy, duty, "--out", d / "r", "--no-plots")
+    assert r.exit_code in (0, 1, 3), r.stderr
+
+
+def grmtool_has_friction(path) -> bool:
+    import grmtool
+    return grmtool.load_mechanism(path).has_friction
