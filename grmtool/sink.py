@@ -400,6 +400,9 @@ class AnalysisSink:
             out["spectra"] = self.spectra.write(self.folder)
         if extra:
             out.update(extra)
+        if self._friction is not None and "warning" in out["friction"]["fixed_point"]:
+            out["warnings"] = list(out.get("warnings", [])) + [
+                out["friction"]["fixed_point"]["warning"]]
         if self.plots:
             from .plots import analysis_plots
             thinned = self._thin.result()

@@ -234,6 +234,13 @@ def friction_summary(mech, acc: dict) -> dict:
         for p in line.gear_pairs:
             eff *= pairs[p]["mean_efficiency"]
         lines[line.actuator] = {"gear_pairs": list(line.gear_pairs), "mean_efficiency": eff}
+    fixed_point = {"iterations": int(acc["iterations"]), "relative_change": float(acc["change"]),
+                   "tolerance": TOLERANCE}
+    if not acc["change"] <= TOLERANCE:
+        fixed_point["warning"] = (
+            f"friction: the fixed point did not converge (relative change {acc['change']:.3g},"
+            f" tolerance {TOLERANCE:g}): the friction grows faster than the loads it causes"
+            " (a self-locking joint or mesh?); the lossy results are not a solution")
     return {
         "gear_pairs": pairs, "lines": lines,
         "bearings": {j: {"mean_loss": float(acc["bearing_loss"][k] / n)}
@@ -244,6 +251,5 @@ def friction_summary(mech, acc: dict) -> dict:
                                   + acc["rotor_loss"].sum()) / n),
         "mean_motor_abs_power": float(acc["motor_abs_power"].sum() / n),
         "speed_scale": float(mech.friction.speed_scale),
-        "fixed_point": {"iterations": int(acc["iterations"]), "relative_change": float(acc["change"]),
-                        "tolerance": TOLERANCE},
+        "fixed_point": fixed_point,
     }

@@ -188,3 +188,34 @@ def test_duty_cycle_with_friction(tmp_path):
 def grmtool_has_friction(path) -> bool:
     import grmtool
     return grmtool.load_mechanism(path).has_friction
+
+
+def test_self_locking_is_reported(tmp_path):
+    """Bearing friction that grows faster than the load it causes has no fixed point: mu
+    0.9 on a 300 mm shoulder bearing, whose load is the mesh force t that its friction
+    raises (r_arm t = load + mu P d/2, P ~ 1.4 |t|: a loop gain ~ 2). The API warns, and
+    analyze says so on stderr and in summary.json."""
+    import warnings
+    import grmtool
+    spur = (ROOT / "mechanisms" / "spur-1dof.yaml").read_text()
+    text = spur.replace("dh: {a: 0.4,   alpha: 0, d: 0,     theta: 0}}",
+                        "dh: {a: 0.4,   alpha: 0, d: 0,     theta: 0},"
+                        " bearing: {friction: {mu: 0.9, diameter: 0.3}}}")
+    assert text != spur
+    path = tmp_path / "locked.yaml"
+    path.write_text(text)
+    mech = grmtool.load_mechanism(path)
+    q = np.full((5, 1), 0.3)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        grmtool.inverse_dynamics(mech, q, np.ones_like(q), np.zeros_like(q))
+    assert any("did not converge" in str(w.message) for w in caught)
+    traj = tmp_path / "t.csv"
+    t = np.linspace(0, 0.1, 11)
+    np.savetxt(traj, np.column_stack([t, 0.3 + t, np.ones_like(t), np.zeros_like(t)]),
+               delimiter=",", header="t,shoulder,shoulder_d,shoulder_dd", comments="")
+    r = ok("analyze", path, traj, "--out", tmp_path / "out", "--no-plots", "--no-spectra")
+    assert "self-locking" in r.stderr
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert "warning" in s["friction"]["fixed_point"]
+    assert any("self-locking" in w for w in s["warnings"])
