@@ -85,7 +85,8 @@ def test_spur_pair_lifting_and_lowering_closed_form(eta):
     for qd, factor in ((0.5, 1 / eta), (-0.5, eta)):
         r = inverse_dynamics(mech, q, np.full_like(q, qd), np.zeros_like(q), engine="numpy")
         xi = r.motor_torque.array[:, 0]
-        assert np.all(xi * r.motor_speed.array[:, 0] * np.sign(qd) > 0 if qd > 0 else True)
+        motor_power = xi * r.motor_speed.array[:, 0]
+        assert np.all(motor_power > 0) if qd > 0 else np.all(motor_power < 0)   # lift / lower
         np.testing.assert_allclose(xi, xi0 * factor, rtol=1e-12, atol=0)
         s = inverse_dynamics(mech, q, np.full_like(q, qd), np.zeros_like(q),
                              method="simultaneous")
