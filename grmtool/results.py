@@ -70,6 +70,7 @@ class Results:
     rates_derived: bool = False
     timings: dict = field(default_factory=dict)
     reducer_torque: Named | None = None     # (N, r) N m, output torque per reducer (None: none)
+    friction: object | None = None          # dynamics.friction.FrictionLoads, with friction
 
     @property
     def samples(self) -> int:
@@ -125,7 +126,9 @@ def concatenate(parts: list[Results]) -> Results:
         axial_residual=cat("axial_residual"), inconsistent=cat("inconsistent"),
         joint_angle=cat("joint_angle"), joint_rate=cat("joint_rate"),
         rates_derived=first.rates_derived, timings=timings,
-        reducer_torque=None if first.reducer_torque is None else cat_named("reducer_torque"))
+        reducer_torque=None if first.reducer_torque is None else cat_named("reducer_torque"),
+        friction=(None if first.friction is None else
+                  first.friction.join([p.friction for p in parts])))
 
 
 def output_arrays(r: Results) -> dict[str, np.ndarray]:
@@ -177,4 +180,5 @@ def take(r: Results, idx: np.ndarray) -> Results:
         axial_residual=r.axial_residual[idx], joint_angle=opt(r.joint_angle),
         joint_rate=opt(r.joint_rate), inconsistent=opt(r.inconsistent),
         rates_derived=r.rates_derived, timings=dict(r.timings),
-        reducer_torque=None if r.reducer_torque is None else named(r.reducer_torque))
+        reducer_torque=None if r.reducer_torque is None else named(r.reducer_torque),
+        friction=None if r.friction is None else r.friction.take(idx))

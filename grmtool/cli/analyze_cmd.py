@@ -31,6 +31,7 @@ def analyze(
     summary_only: Annotated[bool, typer.Option("--summary-only", help="Write no tables: only the summary, the load spectra and the plots.")] = False,
     no_spectra: Annotated[bool, typer.Option("--no-spectra", help="Leave out the load spectra (load duration distributions, rainflow counts).")] = False,
     threads: Annotated[Optional[int], typer.Option("--threads", help="Threads for the kernels (default: all cores, or GRMTOOL_THREADS).")] = None,
+    no_friction: Annotated[bool, typer.Option("--no-friction", help="Leave out the file's friction (meshes, bearings, rotors): the frictionless model, for comparison.")] = False,
 ):
     """Run the inverse dynamics over a trajectory and write load histories, checks,
     a summary and plots. Long trajectories are streamed in chunks (bounded memory)."""
@@ -47,6 +48,8 @@ def analyze(
     with command_threads(threads):              # --threads for this command only
         check_target(out, force=force)       # refuse before a long run, not after it
         mech = load_mechanism(mechanism)
+        if no_friction:
+            mech = mech.without_friction()
         from ..mixture import is_mixture_file
         if is_mixture_file(trajectory):      # a duty-cycle file: several motions with shares
             _analyze_mixture(mech, trajectory, out, force, not no_plots, format, method.value,
@@ -57,6 +60,8 @@ def analyze(
         load_time = time.perf_counter() - tic
         extra = {"inputs": {"mechanism": str(mechanism), "trajectory": str(trajectory),
                             "space": space.value, "angle_unit": angle_unit.value}}
+        if no_friction:                      # the file's friction left out (recorded)
+            extra["inputs"]["no_friction"] = True
         if method == MethodChoice.simultaneous and engine.value not in ("auto", "numpy"):
             from ..errors import GrmError
             raise GrmError(f"--engine {engine.value} runs only the two-step method; the simultaneous"

@@ -21,6 +21,7 @@ def report(
     space: Annotated[Space, typer.Option(help="Columns are primary joints, or actuators (Θ = A⁻ᵀ Q).")] = Space.joints,
     force: Annotated[bool, typer.Option("--force", help="Replace an existing result folder.")] = False,
     engine: Annotated[EngineChoice, typer.Option("--engine", metavar="ENGINE", help=ENGINE_HELP)] = EngineChoice.auto,
+    no_friction: Annotated[bool, typer.Option("--no-friction", help="Size from the frictionless model (the file's friction left out).")] = False,
 ):
     """Size gears, bearings and motors from the load histories of a duty cycle:
     pass/fail per part, the size that would pass, report.md, report.json and plots.
@@ -31,7 +32,7 @@ def report(
     from .report_render import report_tables
     run = run_report(mechanism, trajectory, results=results, out=out, force=force,
                      plots=not no_plots, angle_unit=angle_unit.value, space=space.value,
-                     runner=with_progress, engine=engine.value)
+                     runner=with_progress, engine=engine.value, no_friction=no_friction)
     con = _console()
     for w in run.warnings:
         _console(stderr=True).print(f"warning: {w}", markup=False, soft_wrap=True)

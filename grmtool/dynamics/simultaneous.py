@@ -34,6 +34,7 @@ class SimultaneousSolution:
     inconsistent: np.ndarray     # (N,) bool: no sign-consistent solution found
     iterations: int
     reducer_torque: np.ndarray | None = None   # (N, r) output torque of each reducer
+    friction: object | None = None  # dynamics.friction.FrictionLoads (the container only)
 
 
 def _skew(v: np.ndarray) -> np.ndarray:
@@ -117,13 +118,21 @@ def balance_rhs(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star:
 
 def simultaneous(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star: np.ndarray,
                  load_force: np.ndarray | None = None, load_moment: np.ndarray | None = None,
-                 chunk: int | None = None) -> SimultaneousSolution:
-    """Solve all balance equations together, per sample (batched, in chunks)."""
+                 chunk: int | None = None,
+                 applied_moments: np.ndarray | None = None) -> SimultaneousSolution:
+    """Solve all balance equations together, per sample (batched, in chunks).
+    ``applied_moments``: known extra moments (N, L-1, 3) on the moving links (world)."""
+    if mech.has_friction and applied_moments is None:     # friction hook (section 10)
+        return _with_friction(mech, motion, f_star, n_star, load_force, load_moment, chunk)
     N = f_star.shape[0]
     J, m, na = mech.n_joints, mech.gears.count, mech.n_actuators
     if chunk is None:                 # bounded memory whatever the mechanism's size
         chunk = max(1, MATRIX_BYTES // (8 * (6 * J) ** 2))
     rhs = balance_rhs(mech, motion, f_star, n_star, load_force, load_moment)
+    if applied_moments is not None:
+        rhs = rhs.reshape(N, J, 6).copy()
+        rhs[:, :, 3:] -= applied_moments
+        rhs = rhs.reshape(N, 6 * J)
     jrot, jcentre = joint_frames(mech, motion)
     if m:
         mframes, mpoints = mesh_placement(mech, motion)
@@ -165,3 +174,100 @@ def simultaneous(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star
     moment[:, mech.actuator_joint, 2] = xi
     return SimultaneousSolution(t, xi, reac[:, :, :3], moment, inconsistent, iterations,
                                 x[:, 5 * J + na + m:])
+
+
+# ---- friction (docs/theory.md section 10), from the balance equations' own unknowns ----
+FRICTION_TOLERANCE = 1e-12
+FRICTION_MAX_ITERATIONS = 60
+
+
+def _friction_terms(mech: Mechanism, motion: LinkMotion, sol: SimultaneousSolution, jrot,
+                    mframes):
+    """Friction moments on every moving link (N, L-1, 3), world, for the solution ``sol``
+    (the law written out in the world frame), and the loss powers."""
+    from .friction import FrictionLoads
+    fm, gs = mech.friction, mech.gears
+    N, J, m = sol.tangential.shape[0], mech.n_joints, gs.count
+    L = mech.n_links
+    t = sol.tangential
+    ext = np.zeros((N, L, 3))
+    # meshes: the contact force f on j's gear moved by s along the pitch tangent y adds the
+    # couple s y x f on j's gear and its opposite on k's; per unit s|t| that is w
+    c = np.zeros((N, m))
+    mesh_loss = np.zeros((N, m))
+    mesh_input = np.zeros((N, m))
+    for u in range(m):
+        X, Y, Z = mframes[:, u, :, 0], mframes[:, u, :, 1], mframes[:, u, :, 2]
+        f_unit = gs.radial_coef[u] * X + gs.axial_coef[u] * Z     # the |t| part of f / |t|
+        w = np.cross(Y, f_unit)                                   # y x (y sign t) = 0
+        Rc = motion.rot[:, gs.carrier[u]]
+        u_k = Rc @ gs.axis_k_in_carrier[u]
+        j, k, cr = gs.link_j[u], gs.link_k[u], gs.carrier[u]
+        w_rel_j = np.einsum("ni,ni->n", motion.omega[:, j] - motion.omega[:, cr], Z)
+        eta = fm.mesh_efficiency[u]
+        if eta < 1.0:
+            a = np.einsum("ni,ni->n", w, Z)
+            b = gs.ratio[u] * np.einsum("ni,ni->n", w, u_k)
+            # power into j at the pitch point r_j t w_rel_j; k drives j when it is > 0:
+            # j gets eta times what k gives: r_j t + c a = eta (r_j t + c b)  (per w_rel_j)
+            c_k_drives = -(1 - eta) * gs.radius_j[u] * t[:, u] / (a - eta * b)
+            # j drives k: k gets eta times what j gives: -(r_j t + c b) = -eta (r_j t + c a)
+            c_j_drives = (1 - eta) * gs.radius_j[u] * t[:, u] / (eta * a - b)
+            sig = np.sign(t[:, u]) * np.tanh(w_rel_j / fm.speed_scale)
+            # the regularised blend: c_k_drives at sigma = 1, c_j_drives at -1, 0 at 0
+            c[:, u] = sig * (0.5 * (1 + sig) * c_k_drives - 0.5 * (1 - sig) * c_j_drives)
+        cw = c[:, u, None] * w
+        ext[:, j] += cw
+        ext[:, k] -= cw
+        mesh_loss[:, u] = -np.einsum("ni,ni->n", cw, motion.omega[:, j] - motion.omega[:, k])
+        pitch = gs.radius_j[u] * t[:, u] * w_rel_j                  # into j at the pitch point
+        into_j = pitch + np.einsum("ni,ni->n", cw, motion.omega[:, j] - motion.omega[:, cr])
+        into_k = -pitch - np.einsum("ni,ni->n", cw, motion.omega[:, k] - motion.omega[:, cr])
+        mesh_input[:, u] = np.maximum(np.abs(into_j), np.abs(into_k))
+    # joints: bearings (load from the reactions) and rotors, axial, parent on child
+    rate = motion.joint_rate
+    f = sol.joint_force
+    tilt = np.hypot(sol.joint_moment[:, :, 0], sol.joint_moment[:, :, 1])
+    load = np.hypot(f[..., 0], f[..., 1]) + np.abs(f[..., 2]) + 2 * tilt / fm.bearing_diameter
+    bearing = -(fm.bearing_mu * load * fm.bearing_diameter / 2 + fm.bearing_drag) \
+        * np.tanh(rate / fm.speed_scale)
+    ra = rate[:, mech.actuator_joint]
+    rotor = -(fm.rotor_viscous * ra + fm.rotor_coulomb * np.tanh(ra / fm.speed_scale))
+    axial = np.array(bearing)
+    axial[:, mech.actuator_joint] += rotor
+    for jj in range(J):
+        mo = axial[:, jj, None] * jrot[:, jj, :, 2]
+        ext[:, jj + 1] += mo
+        ext[:, mech.parent[jj + 1]] -= mo
+    loads = FrictionLoads(c, mesh_loss, bearing, -bearing * rate, rotor, -rotor * ra, 0, 0.0,
+                          mesh_input)
+    return ext[:, 1:], loads
+
+
+def _with_friction(mech, motion, f_star, n_star, load_force, load_moment, chunk):
+    """The fixed point of the whole system with the friction moments as known applied
+    moments, from the frictionless solution."""
+    from dataclasses import replace
+    N = f_star.shape[0]
+    jrot, _ = joint_frames(mech, motion)
+    mframes = (mesh_placement(mech, motion)[0] if mech.gears.count
+               else np.zeros((N, 0, 3, 3)))
+    args = (motion, f_star, n_star, load_force, load_moment, chunk)
+    sol = simultaneous(mech, *args, applied_moments=np.zeros((N, mech.n_joints, 3)))
+    change, it = np.inf, 0
+    for it in range(1, FRICTION_MAX_ITERATIONS + 1):
+        ext, loads = _friction_terms(mech, motion, sol, jrot, mframes)
+        new = simultaneous(mech, *args, applied_moments=ext)
+        change = 0.0
+        for a, b in ((sol.motor_torque, new.motor_torque), (sol.tangential, new.tangential)):
+            if a.size:
+                change = max(change, float(np.abs(b - a).max() / max(np.abs(b).max(), 1e-300)))
+        sol = new
+        if change <= FRICTION_TOLERANCE:
+            break
+    else:
+        import warnings
+        warnings.warn(f"friction: the simultaneous fixed point did not converge in"
+                      f" {FRICTION_MAX_ITERATIONS} iterations (last relative change {change:.3g})",
+                      RuntimeWarning, stacklevel=3)
+    return replace(sol, friction=replace(loads, iterations=it, change=change))

@@ -37,6 +37,7 @@ class Loads:
     joint_force: np.ndarray
     joint_moment: np.ndarray
     reducer_torque: np.ndarray | None = None   # (N, r) output torque of each reducer, N m
+    friction: object | None = None    # dynamics.friction.FrictionLoads when the model has friction
 
 
 def subtree_sum(parent: np.ndarray, per_link: np.ndarray) -> np.ndarray:
@@ -114,6 +115,11 @@ def two_step(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star: np
     m = mech.gears.count
     force0, moment0 = applied_wrench_about_origin(mech, motion, f_star, n_star, load_force,
                                                   load_moment)
+    if mech.has_friction:               # friction hook: the fixed point of both steps
+        from .friction import two_step_with_friction
+        t, xi, f_local, n_local, mesh_local, fr, tau = two_step_with_friction(
+            mech, motion, force0, moment0)
+        return Loads(t, mesh_local, xi, f_local, n_local, reducer_torque=tau, friction=fr)
     x = solve_step1(mech, step1_rhs(mech, motion, force0, moment0))
     t, xi = x[:, :m], x[:, m:m + mech.n_actuators]
     tau = _reducers.output_torque(mech, x)

@@ -26,6 +26,7 @@ from .link_frames import dh_frames, general_frames, reference_joint_lines, refer
 from .link_tree import order_links
 from .mass_properties import mass_properties
 from .mechanism import Mechanism
+from .friction import build_friction
 from .plausibility import angle_hint, check_magnitudes, check_reach
 from .reducers import compile_reducers, edges as reducer_edges
 from .sizing_part import compiled_parts
@@ -103,7 +104,8 @@ def _compile(spec: MechanismSpec, lines: LineMap | None, file: str | None) -> Me
         load_moment=np.array(load.moment if load else [0.0] * 3, dtype=float),
         load_point=np.array(load.point if load else [0.0] * 3, dtype=float),
         topology=topo, warnings=tuple(warnings), frame_in_file=to_internal,
-        reducers=rs, **compiled_parts(spec, lines, file))
+        reducers=rs, **compiled_parts(spec, lines, file),
+        friction=build_friction(spec, joint_names, act_names, gs, ctx.fail))   # friction hook
     _freeze(mech)
     return mech
 

@@ -153,6 +153,18 @@ class Mechanism:
     reducers: ReducerSet = field(default_factory=ReducerSet.empty)
     # ^ strain-wave / cycloidal reducers (model/reducers.py); their step-1 unknowns (output
     #   torques) are the last r columns of step1_matrix: [t (m), xi (n_act), tau (r)]
+    friction: object | None = field(default=None, repr=False)
+    # ^ grmtool.model.friction.FrictionModel, None when the file gives no friction
+
+    @property
+    def has_friction(self) -> bool:
+        """True when any mesh, bearing or rotor of the model loses power."""
+        return self.friction is not None and self.friction.active
+
+    def without_friction(self) -> "Mechanism":
+        """The same mechanism with every friction term removed (``--no-friction``)."""
+        from dataclasses import replace
+        return replace(self, friction=None) if self.friction is not None else self
 
     # ---- sizes and index helpers (cheap, derived) ----
     @property

@@ -1,0 +1,261 @@
+"""Friction in the two-step method (numpy reference; docs/theory.md section 10).
+
+The laws (per sample, vectorised):
+
+- mesh u: the contact force stays [radial_coef|t|, t, axial_coef|t|] (equal and opposite
+  on the two gears) but acts at a point offset along the pitch tangent y, which adds the
+  couple ``c w`` on j's gear and ``-c w`` on k's (w = y x f/|t|, constant in the mesh
+  frame). With sigma = sign(t) tanh(omega_jc/omega_s) (the direction of the power through
+  the mesh, regularised), c = -sigma r_j t (1-eta) [(1+sigma)/(2 D+) + (1-sigma)/(2 D-)];
+  at |sigma| = 1 the driven gear receives exactly eta times the driving gear's power.
+- joint: the parent's friction moment on the child about the joint axis,
+  -(mu P d/2 + drag) tanh(qdot/omega_s), P = F_r + F_a + 2 M_tilt/d from the reactions;
+  at an actuated joint also -(b qdot + tau_c tanh(qdot/omega_s)) (the rotor), which the
+  motor torque overcomes.
+
+Friction depends on the loads, so the two steps are iterated (fixed point) until the
+step-1 unknowns change by less than ``TOLERANCE`` of their peak.
+"""
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+
+import numpy as np
+
+TOLERANCE = 1e-12
+MAX_ITERATIONS = 60
+
+
+@dataclass(frozen=True)
+class FrictionLoads:
+    """Friction terms of a solution, shapes (N, ...)."""
+
+    mesh_couple: np.ndarray       # (N, m) c: couple c w on j's gear (N m)
+    mesh_loss: np.ndarray         # (N, m) W, >= 0
+    bearing_torque: np.ndarray    # (N, J) N m, bearing friction moment of parent on child (axial)
+    bearing_loss: np.ndarray      # (N, J) W, >= 0
+    rotor_torque: np.ndarray      # (N, n_act) N m, rotor friction (part of the motor torque)
+    rotor_loss: np.ndarray        # (N, n_act) W, >= 0
+    iterations: int
+    change: float                 # last relative change of the fixed point
+    mesh_input: np.ndarray | None = None   # (N, m) W, power the driving gear gives the mesh
+
+    _ARRAYS = ("mesh_couple", "mesh_loss", "bearing_torque", "bearing_loss", "rotor_torque",
+               "rotor_loss", "mesh_input")
+
+    def join(self, parts: list["FrictionLoads"]) -> "FrictionLoads":
+        """Consecutive chunks joined."""
+        from dataclasses import replace
+        return replace(self, **{k: np.concatenate([getattr(p, k) for p in parts])
+                                for k in self._ARRAYS},
+                       iterations=max(p.iterations for p in parts),
+                       change=max(p.change for p in parts))
+
+    def take(self, idx) -> "FrictionLoads":
+        from dataclasses import replace
+        return replace(self, **{k: getattr(self, k)[idx] for k in self._ARRAYS})
+
+    @property
+    def power_loss(self) -> np.ndarray:
+        return self.mesh_loss.sum(axis=1) + self.bearing_loss.sum(axis=1) + self.rotor_loss.sum(axis=1)
+
+
+def mesh_sigma(fm, t: np.ndarray, omega_jc: np.ndarray) -> np.ndarray:
+    """Regularised direction of the power through each mesh: +1 k drives j, -1 j drives k."""
+    return np.sign(t) * np.tanh(omega_jc / fm.speed_scale)
+
+
+def mesh_couple(fm, radius_j: np.ndarray, t: np.ndarray, omega_jc: np.ndarray) -> np.ndarray:
+    """c (N, m), the loss couple's magnitude along w on j's gear."""
+    s = mesh_sigma(fm, t, omega_jc)
+    eta = fm.mesh_efficiency
+    lossy = eta < 1.0
+    factor = np.where(lossy, 0.5 * (1 + s) / fm.mesh_d_plus + 0.5 * (1 - s) / fm.mesh_d_minus, 0.0)
+    return -s * radius_j * t * (1.0 - eta) * factor
+
+
+def bearing_load(fm, joint_force_local: np.ndarray, joint_moment_local: np.ndarray) -> np.ndarray:
+    """P (N, J) = F_r + F_a + 2 M_tilt / d from the joint-frame reactions."""
+    f, mo = joint_force_local, joint_moment_local
+    return (np.hypot(f[..., 0], f[..., 1]) + np.abs(f[..., 2])
+            + 2.0 * np.hypot(mo[..., 0], mo[..., 1]) / fm.bearing_diameter)
+
+
+def joint_friction(fm, actuator_joint, rate: np.ndarray, joint_force_local, joint_moment_local):
+    """Bearing (N, J) and rotor (N, n_act) friction moments of parent on child (axial)."""
+    reg = np.tanh(rate / fm.speed_scale)
+    size = fm.bearing_mu * bearing_load(fm, joint_force_local, joint_moment_local) \
+        * fm.bearing_diameter / 2 + fm.bearing_drag
+    bearing = -size * reg
+    ra = rate[:, actuator_joint]
+    rotor = -(fm.rotor_viscous * ra + fm.rotor_coulomb * reg[:, actuator_joint])
+    return bearing, rotor
+
+
+def friction_moments(mech, motion, couple: np.ndarray, bearing: np.ndarray,
+                     rotor: np.ndarray, mesh_dir_world: np.ndarray, axis: np.ndarray):
+    """Per-link external moments (N, L, 3) of the friction terms (world)."""
+    out = np.zeros(motion.omega.shape)
+    gs = mech.gears
+    if gs.count:
+        cw = couple[..., None] * mesh_dir_world
+        for u in range(gs.count):
+            out[:, gs.link_j[u]] += cw[:, u]
+            out[:, gs.link_k[u]] -= cw[:, u]
+    axial = np.array(bearing)
+    axial[:, mech.actuator_joint] += rotor
+    am = axial[..., None] * axis
+    for j in range(mech.n_joints):
+        out[:, j + 1] += am[:, j]
+        out[:, mech.parent[j + 1]] -= am[:, j]
+    return out
+
+
+def two_step_with_friction(mech, motion, force0, moment0):
+    """The fixed point of the two steps with friction. Returns (t, xi, f_local, n_local,
+    mesh_local, FrictionLoads)."""
+    from .kinematics import joint_axes, joint_frames
+    from .loads import mesh_force_local, mesh_placement
+    from . import reducers as _reducers
+    from .two_step import solve_step1, step1_rhs, subtree_sum
+    fm, gs = mech.friction, mech.gears
+    m = gs.count
+    N = force0.shape[0]
+    rate = motion.joint_rate
+    omega_jc = rate @ gs.rotation_j.T
+    if m:
+        frames, points = mesh_placement(mech, motion)
+        w_world = np.einsum("nmij,mj->nmi", frames, fm.couple_dir)
+    else:
+        frames, points, w_world = np.zeros((N, 0, 3, 3)), np.zeros((N, 0, 3)), np.zeros((N, 0, 3))
+    axis, _ = joint_axes(mech, motion)
+    rot, centre = joint_frames(mech, motion)
+    rhs0 = step1_rhs(mech, motion, force0, moment0)
+
+    def reactions(x, moment):
+        """Step 2 with the placements computed once (as two_step.reactions)."""
+        t = x[:, :m]
+        local = mesh_force_local(mech, t)
+        force, mom = np.array(force0), np.array(moment)
+        tau = _reducers.output_torque(mech, x)
+        if tau is not None:                              # reducers: torques, no force
+            _reducers.apply_torques(mech, motion, mom, tau)
+        if m:
+            g = np.einsum("nmij,nmj->nmi", frames, local)
+            pm = np.cross(points, g)
+            for u in range(m):
+                j, k = gs.link_j[u], gs.link_k[u]
+                force[:, j] -= g[:, u]
+                mom[:, j] -= pm[:, u]
+                force[:, k] += g[:, u]
+                mom[:, k] += pm[:, u]
+        f_sub = subtree_sum(mech.parent, force)[:, 1:]
+        m_sub = subtree_sum(mech.parent, mom)[:, 1:]
+        n_centre = m_sub - np.cross(centre, f_sub)
+        return (np.einsum("njik,nji->njk", rot, f_sub),
+                np.einsum("njik,nji->njk", rot, n_centre), local)
+
+    x = solve_step1(mech, rhs0)
+    f_loc, n_loc, mesh_local = reactions(x, moment0)
+    change, it = np.inf, 0
+    for it in range(1, MAX_ITERATIONS + 1):
+        t_used = x[:, :m]
+        c = mesh_couple(fm, gs.radius_j, t_used, omega_jc)
+        bearing, rotor = joint_friction(fm, mech.actuator_joint, rate, f_loc, n_loc)
+        ext = friction_moments(mech, motion, c, bearing, rotor, w_world, axis)
+        # step 1: the friction moments are known moments on each subtree (pure couples:
+        # their moment about any point of the axis is the same)
+        rhs = rhs0 - np.einsum("nji,nji->nj", axis, subtree_sum(mech.parent, ext)[:, 1:])
+        x_new = solve_step1(mech, rhs)
+        f_loc, n_loc, mesh_local = reactions(x_new, moment0 - ext)
+        change = _relative_change(x, x_new, m)
+        x = x_new
+        if change <= TOLERANCE:
+            break
+    else:
+        warnings.warn(f"friction: the two-step fixed point did not converge in {MAX_ITERATIONS}"
+                      f" iterations (last relative change {change:.3g}, tolerance {TOLERANCE:g})",
+                      RuntimeWarning, stacklevel=2)
+    loads = losses(mech, fm, omega_jc, rate, c, bearing, rotor, it, change, t_used)
+    return (x[:, :m], x[:, m:m + mech.n_actuators], f_loc, n_loc, mesh_local, loads,
+            _reducers.output_torque(mech, x))
+
+
+def _relative_change(x, x_new, m) -> float:
+    worst = 0.0
+    for part in (slice(0, m), slice(m, x.shape[1])):
+        a, b = x[:, part], x_new[:, part]
+        if a.size == 0:
+            continue
+        peak = max(np.abs(b).max(), 1e-300)
+        worst = max(worst, float(np.abs(b - a).max() / peak))
+    return worst
+
+
+def losses(mech, fm, omega_jc, rate, couple, bearing, rotor, iterations, change,
+           t) -> FrictionLoads:
+    """The loss power of each term (W, >= 0)."""
+    kappa = fm.mesh_kappa
+    mesh_loss = -couple * omega_jc * kappa
+    bearing_loss = -bearing * rate
+    rotor_loss = -rotor * rate[:, mech.actuator_joint]
+    pitch = mech.gears.radius_j * t * omega_jc           # into j at the pitch point
+    into_j = pitch + couple * fm.couple_dir[:, 2] * omega_jc
+    into_k = -pitch - couple * (fm.couple_dir[:, 2] - kappa) * omega_jc
+    return FrictionLoads(couple, mesh_loss, bearing, bearing_loss, rotor, rotor_loss,
+                         iterations, change, np.maximum(np.abs(into_j), np.abs(into_k)))
+
+
+def energy_sums(r, acc: dict | None = None) -> dict:
+    """Running sums over the samples of a Results (chunks add up): per pair the loss and
+    the driving gear's input power, per joint and actuator the loss, and the motors' |P|."""
+    f = r.friction
+    add = {"mesh_loss": f.mesh_loss.sum(axis=0), "mesh_input": f.mesh_input.sum(axis=0),
+           "bearing_loss": f.bearing_loss.sum(axis=0), "rotor_loss": f.rotor_loss.sum(axis=0),
+           "motor_abs_power": np.abs(r.motor_power.array).sum(axis=0),
+           "samples": r.samples, "iterations": f.iterations, "change": f.change}
+    if acc is None:
+        return add
+    out = {k: acc[k] + add[k] for k in add if k not in ("iterations", "change")}
+    out["iterations"] = max(acc["iterations"], add["iterations"])
+    out["change"] = max(acc["change"], add["change"])
+    return out
+
+
+def friction_summary(mech, acc: dict) -> dict:
+    """summary.json "friction": per pair its mean efficiency over the motion (1 - loss
+    energy / input energy, sample-weighted), per transmission line the product of its
+    pairs' mean efficiencies, and the mean loss powers."""
+    n = max(acc["samples"], 1)
+    pairs = {}
+    for u, name in enumerate(mech.gears.names):
+        e_in = acc["mesh_input"][u]
+        pairs[name] = {"mean_efficiency": float(1 - acc["mesh_loss"][u] / e_in) if e_in > 0 else 1.0,
+                       "nominal_efficiency": float(mech.friction.mesh_efficiency[u]),
+                       "mean_loss": float(acc["mesh_loss"][u] / n)}
+    lines = {}
+    for line in mech.topology.lines:
+        eff = 1.0
+        for p in line.gear_pairs:
+            eff *= pairs[p]["mean_efficiency"]
+        lines[line.actuator] = {"gear_pairs": list(line.gear_pairs), "mean_efficiency": eff}
+    fixed_point = {"iterations": int(acc["iterations"]), "relative_change": float(acc["change"]),
+                   "tolerance": TOLERANCE}
+    if not acc["change"] <= TOLERANCE:
+        fixed_point["warning"] = (
+            f"friction: the fixed point did not converge (relative change {acc['change']:.3g},"
+            f" tolerance {TOLERANCE:g}): the friction grows faster than the loads it causes"
+            " (a self-locking joint or mesh?); the lossy results are not a solution")
+    return {
+        "gear_pairs": pairs, "lines": lines,
+        "bearings": {j: {"mean_loss": float(acc["bearing_loss"][k] / n)}
+                     for k, j in enumerate(mech.joint_names)},
+        "rotors": {a: {"mean_loss": float(acc["rotor_loss"][k] / n)}
+                   for k, a in enumerate(mech.actuator_names)},
+        "mean_power_loss": float((acc["mesh_loss"].sum() + acc["bearing_loss"].sum()
+                                  + acc["rotor_loss"].sum()) / n),
+        "mean_motor_abs_power": float(acc["motor_abs_power"].sum() / n),
+        "speed_scale": float(mech.friction.speed_scale),
+        "fixed_point": fixed_point,
+    }
