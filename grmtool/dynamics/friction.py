@@ -18,7 +18,6 @@ step-1 unknowns change by less than ``TOLERANCE`` of their peak.
 """
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -110,76 +109,6 @@ def friction_moments(mech, motion, couple: np.ndarray, bearing: np.ndarray,
         out[:, j + 1] += am[:, j]
         out[:, mech.parent[j + 1]] -= am[:, j]
     return out
-
-
-def two_step_with_friction(mech, motion, force0, moment0):
-    """The fixed point of the two steps with friction. Returns (t, xi, f_local, n_local,
-    mesh_local, FrictionLoads)."""
-    from .kinematics import joint_axes, joint_frames
-    from .loads import mesh_force_local, mesh_placement
-    from . import reducers as _reducers
-    from .two_step import solve_step1, step1_rhs, subtree_sum
-    fm, gs = mech.friction, mech.gears
-    m = gs.count
-    N = force0.shape[0]
-    rate = motion.joint_rate
-    omega_jc = rate @ gs.rotation_j.T
-    if m:
-        frames, points = mesh_placement(mech, motion)
-        w_world = np.einsum("nmij,mj->nmi", frames, fm.couple_dir)
-    else:
-        frames, points, w_world = np.zeros((N, 0, 3, 3)), np.zeros((N, 0, 3)), np.zeros((N, 0, 3))
-    axis, _ = joint_axes(mech, motion)
-    rot, centre = joint_frames(mech, motion)
-    rhs0 = step1_rhs(mech, motion, force0, moment0)
-
-    def reactions(x, moment):
-        """Step 2 with the placements computed once (as two_step.reactions)."""
-        t = x[:, :m]
-        local = mesh_force_local(mech, t)
-        force, mom = np.array(force0), np.array(moment)
-        tau = _reducers.output_torque(mech, x)
-        if tau is not None:                              # reducers: torques, no force
-            _reducers.apply_torques(mech, motion, mom, tau)
-        if m:
-            g = np.einsum("nmij,nmj->nmi", frames, local)
-            pm = np.cross(points, g)
-            for u in range(m):
-                j, k = gs.link_j[u], gs.link_k[u]
-                force[:, j] -= g[:, u]
-                mom[:, j] -= pm[:, u]
-                force[:, k] += g[:, u]
-                mom[:, k] += pm[:, u]
-        f_sub = subtree_sum(mech.parent, force)[:, 1:]
-        m_sub = subtree_sum(mech.parent, mom)[:, 1:]
-        n_centre = m_sub - np.cross(centre, f_sub)
-        return (np.einsum("njik,nji->njk", rot, f_sub),
-                np.einsum("njik,nji->njk", rot, n_centre), local)
-
-    x = solve_step1(mech, rhs0)
-    f_loc, n_loc, mesh_local = reactions(x, moment0)
-    change, it = np.inf, 0
-    for it in range(1, MAX_ITERATIONS + 1):
-        t_used = x[:, :m]
-        c = mesh_couple(fm, gs.radius_j, t_used, omega_jc)
-        bearing, rotor = joint_friction(fm, mech.actuator_joint, rate, f_loc, n_loc)
-        ext = friction_moments(mech, motion, c, bearing, rotor, w_world, axis)
-        # step 1: the friction moments are known moments on each subtree (pure couples:
-        # their moment about any point of the axis is the same)
-        rhs = rhs0 - np.einsum("nji,nji->nj", axis, subtree_sum(mech.parent, ext)[:, 1:])
-        x_new = solve_step1(mech, rhs)
-        f_loc, n_loc, mesh_local = reactions(x_new, moment0 - ext)
-        change = _relative_change(x, x_new, m)
-        x = x_new
-        if change <= TOLERANCE:
-            break
-    else:
-        warnings.warn(f"friction: the two-step fixed point did not converge in {MAX_ITERATIONS}"
-                      f" iterations (last relative change {change:.3g}, tolerance {TOLERANCE:g})",
-                      RuntimeWarning, stacklevel=2)
-    loads = losses(mech, fm, omega_jc, rate, c, bearing, rotor, it, change, t_used)
-    return (x[:, :m], x[:, m:m + mech.n_actuators], f_loc, n_loc, mesh_local, loads,
-            _reducers.output_torque(mech, x))
 
 
 def _relative_change(x, x_new, m) -> float:

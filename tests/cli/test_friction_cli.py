@@ -149,9 +149,10 @@ def test_fingerprint_sees_friction_but_not_its_absence():
     values); any friction key that changes a result is seen."""
     import grmtool
     from grmtool.fingerprint import mechanism_fingerprint
-    plain = grmtool.load_mechanism(BENDIX).spec
-    lossy = grmtool.load_mechanism(FRICTION).spec
+    from grmtool.schema import load_spec
+    plain, lossy = load_spec(BENDIX)[0], load_spec(FRICTION)[0]
     assert mechanism_fingerprint(plain) != mechanism_fingerprint(lossy)
+    assert grmtool.load_mechanism(BENDIX).fingerprint == mechanism_fingerprint(plain)
     data = plain.model_dump()
     data["gears"]["g41"]["efficiency"] = 0.99
     from grmtool.schema import MechanismSpec

@@ -13,7 +13,7 @@ import yaml
 
 from grmtool.analysis import inverse_dynamics
 from grmtool.dynamics import checks
-from grmtool.dynamics.friction import two_step_with_friction
+from grmtool.dynamics.two_step import two_step_with_friction
 from grmtool.dynamics.kinematics import inertia_wrenches, link_motion
 from grmtool.dynamics.two_step import applied_wrench_about_origin, two_step
 from grmtool.model.compile import compile_mechanism
@@ -201,6 +201,11 @@ def test_two_step_agrees_with_simultaneous(path, coeffs):
                  (a.friction.power_loss, b.friction.power_loss)):
         if y.size:
             assert _peak_rel(x, y) <= 1e-9
+    # the axial balance of every joint holds in the two-step method (the simultaneous
+    # method solves it as one of its equations): nothing is left about any joint's axis
+    assert np.abs(a.axial_residual).max() <= 1e-9 * np.abs(a.motor_torque.array).max()
+    if mech.reducers.count:      # reducers with friction: their torques agree too
+        assert _peak_rel(a.reducer_torque.array, b.reducer_torque.array) <= 1e-9
     # and friction changed the answer (the test can fail)
     c = inverse_dynamics(mech.without_friction(), *th, engine="numpy")
     assert _peak_rel(a.motor_torque.array, c.motor_torque.array) > 1e-4

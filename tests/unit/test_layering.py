@@ -127,12 +127,15 @@ def test_the_sizing_part_carries_every_sizing_key_of_the_schema():
              (sp.RadialBearingPart, ss.RadialBearingSpec, {"angle_at"}),
              (sp.BearingPart, sm.BearingSpec, {"joint"}),
              (sp.ReducerCataloguePart, ss.ReducerCatalogueSpec, set())]
+    # friction keys are the dynamics' (compiled into Mechanism.friction, model/friction.py)
+    dynamics_only = {"friction", "efficiency"}
     for part, model, extra in pairs:
-        assert _fields(part) - extra == set(model.model_fields), part.__name__
+        assert _fields(part) - extra == set(model.model_fields) - dynamics_only, part.__name__
     assert set(sm.GearSpec.model_fields) - {"links", "teeth", "carrier", "contact",
-                                             "pressure_angle"} == sizing_keys
+                                             "pressure_angle"} - dynamics_only == sizing_keys
     assert _fields(sp.GearPart) - {"name", "module_at", "face_width_at"} == sizing_keys
-    assert _fields(sp.ActuatorPart) - {"name"} == set(sm.ActuatorSpec.model_fields) - {"joint"}
+    assert _fields(sp.ActuatorPart) - {"name"} == (set(sm.ActuatorSpec.model_fields)
+                                                   - {"joint"} - dynamics_only)
     assert _fields(sp.ReducerPart) - {"name"} == (set(sm.ReducerSpec.model_fields)
                                                   - {"input", "output", "housing", "ratio"})
     assert list(sp.SizingDefaults.keys()) == list(ss.SizingSpec.model_fields)
