@@ -170,39 +170,49 @@ def build_results(mech: Mechanism, t, method: str, motor_torque, motor_speed, mo
 
 def compiled_kernel(mech: Mechanism, samples: int, has_load_force: bool = False,
                     has_load_moment: bool = False, engine: Engine = "auto") -> str:
-    """Which compiled kernel a compiled run takes: "generated" or "generic" ("auto": the
-    generated one, which compiles in a fraction of the generic one's time)."""
+    """Which compiled kernel a compiled run takes: "generated" (the mechanism's constants
+    as literals) or "topology" (``engine="compiled"``: the constants as an argument, one
+    compile per topology); see :mod:`grmtool.dynamics.emit`."""
     check_engine("two-step", engine)
     if engine == "numpy":
         raise ValueError("engine 'numpy' runs no compiled kernel")
-    return "generic" if engine == "compiled" else "generated"
+    return "topology" if engine == "compiled" else "generated"
+
+
+# [kernel branch] both compiled kernels come from one generator (dynamics/emit.py): the
+# kernel's mode, and for angles beyond its sine and cosine range, the same kernel with
+# the C library's sine and cosine
+KERNEL_MODE = {"generated": "literal", "topology": "argument"}
 
 
 def run_compiled(mech: Mechanism, theta, theta_d, theta_dd, load_force=None, load_moment=None,
                  engine: Engine = "auto", stop: int = 3) -> dict:
     """The compiled two-step method's output arrays (see
     :func:`grmtool.dynamics.fast.two_step_fast`), by the kernel :func:`compiled_kernel`
-    picks; the generic kernel also takes the samples whose angles are beyond the
-    generated kernel's range of sine and cosine."""
-    from .dynamics.fast import two_step_fast
-    from .dynamics.generated import two_step_generated
-    args = (mech, theta, theta_d, theta_dd, load_force, load_moment)
-    o = None
-    if compiled_kernel(mech, len(theta), load_force is not None, load_moment is not None,
-                       engine) == "generated":
-        o = two_step_generated(*args, stop=stop)
-        if o is None and engine == "auto" and not _generic_worth_it(len(theta)):
+    picks; samples whose angles are beyond the kernel's range of sine and cosine run
+    again through its C-library variant (for "auto", only when that pays: else None,
+    and the reference takes them)."""
+    from .dynamics import kernels
+    mode = KERNEL_MODE[compiled_kernel(mech, len(theta), load_force is not None,
+                                       load_moment is not None, engine)]
+    args = (mech, mode, theta, theta_d, theta_dd, load_force, load_moment)
+    o = kernels.run(*args, stop=stop, libm_fallback=False)
+    if o is None:
+        if engine == "auto" and not _generic_worth_it(len(theta)):
             return None                  # "auto": the reference takes these samples
-    return o if o is not None else two_step_fast(*args, stop=stop)
+        o = kernels.run(*args, stop=stop, trig="libm")
+    return o
 
 
-GENERIC_MIN_SAMPLES = 500_000    # the generic kernel's ~20 s compile pays back from here
+# [kernel branch] a compile of the topology kernel (~10-25 s) or of a kernel's
+# C-library variant pays back from here
+GENERIC_MIN_SAMPLES = 500_000
 
 
-def _generic_worth_it(samples: int) -> bool:
-    from .dynamics import kernelcache
-    from .dynamics.fast import generic_source
-    return samples >= GENERIC_MIN_SAMPLES or kernelcache.is_cached(generic_source())
+def _generic_worth_it(samples: int, mech: Mechanism | None = None) -> bool:
+    """Whether a compile of the topology kernel pays back (or ``mech``'s costs none)."""
+    from .dynamics import fast
+    return samples >= GENERIC_MIN_SAMPLES or (mech is not None and fast.available(mech))
 
 
 def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,

@@ -1,4 +1,4 @@
-"""Every core: the mechanism's generated kernel over a range of samples, split into one
+"""Every core: the mechanism's compiled kernel over a range of samples, split into one
 contiguous part per thread.
 
 The kernels are compiled with ``nogil=True``, so threads of one process run them at the
@@ -10,8 +10,9 @@ bit, for any number of threads (tests/unit/test_parallel.py).
 - Threads: :func:`set_threads` (``--threads N``), else ``$GRMTOOL_THREADS``, else every
   core this process may run on (``os.sched_getaffinity``).
 - A call of fewer than ``MIN_PART`` samples per thread runs on one thread.
-- Only the generated kernel runs in threads; the generic kernel (short runs, sweeps) and
-  the fallback for angles beyond the generated kernel's trigonometry range run on one.
+- Both compiled kernels (generated and topology, see grmtool.dynamics.emit) run in
+  threads, over the samples lo:hi of whole arrays; each thread first-touches its own
+  part of a new output array.
 """
 from __future__ import annotations
 
@@ -81,7 +82,7 @@ def run_split(fn, n_samples: int, n_threads: int | None = None) -> list:
 
 
 class BufferRing:
-    """``size`` output buffers of the generated kernel, handed out in turn: a stream of
+    """``size`` output buffers of the compiled kernels, handed out in turn: a stream of
     chunks reuses memory that is already mapped instead of faulting in new pages for
     every chunk. A buffer is overwritten ``size`` calls after it was handed out."""
 
@@ -106,43 +107,41 @@ class BufferRing:
 def run_compiled_threads(mech, theta, theta_d, theta_dd, load_force=None, load_moment=None,
                          engine="auto", stop: int = 3, n_threads: int | None = None,
                          buffers: BufferRing | None = None) -> dict:
-    """:func:`grmtool.analysis.run_compiled` with the generated kernel in threads (and its
+    """:func:`grmtool.analysis.run_compiled` with the compiled kernel in threads (and its
     outputs in a buffer of ``buffers`` when given)."""
-    from .analysis import compiled_kernel, run_compiled
+    from .analysis import KERNEL_MODE, compiled_kernel, run_compiled
     n = n_threads or threads()
     N = len(theta)
-    has_lf, has_lm = load_force is not None, load_moment is not None
-    generated_kernel = compiled_kernel(mech, N, has_lf, has_lm, engine) == "generated"
-    if buffers is not None and generated_kernel and stop == 3 and N >= 2 * MIN_PART:
+    if buffers is not None and stop == 3 and N >= 2 * MIN_PART:
         n = max(n, 1)
-    elif (n <= 1 or N < 2 * MIN_PART or stop != 3 or not generated_kernel):
+    elif n <= 1 or N < 2 * MIN_PART or stop != 3:
         return run_compiled(mech, theta, theta_d, theta_dd, load_force, load_moment, engine,
                             stop=stop)
-    from .dynamics import generated
-    kernel = generated._load(generated._source(mech, has_lf, has_lm, stop))
-    out = buffers.get(mech, N) if buffers is not None else generated.new_outputs(mech, N)
+    # [kernel branch] the kernel runs over the samples lo:hi of whole C-contiguous arrays
+    # (one machine code for every part); each thread first-touches its part of the output
+    from .dynamics import kernels
+    mode = KERNEL_MODE[compiled_kernel(mech, N, load_force is not None,
+                                       load_moment is not None, engine)]
+    prep = kernels.prepare(mech, mode, theta, theta_d, theta_dd, load_force, load_moment)
+    out = (buffers.get(mech, N) if buffers is not None
+           else kernels.new_outputs(mech, N, prefault=False))
     O = out["_O"]
-    th = np.ascontiguousarray(theta, dtype=np.float64)
-    thd = np.ascontiguousarray(theta_d, dtype=np.float64)
-    thdd = np.ascontiguousarray(theta_dd, dtype=np.float64)
-    dummy = np.zeros((1, 3))
-    lf = np.ascontiguousarray(load_force, dtype=np.float64) if has_lf else dummy
-    lm = np.ascontiguousarray(load_moment, dtype=np.float64) if has_lm else dummy
 
-    def args(sl):
-        return (th[sl], thd[sl], thdd[sl], lf[sl] if has_lf else lf, lm[sl] if has_lm else lm,
-                O[:, sl])
-    # the first call compiles (or loads) the kernel for column slices of O, announced and
-    # under the kernel cache's lock: here, on one sample, before the threads start
-    over = kernel(*args(slice(0, 1)))
-    over += sum(run_split(lambda sl: kernel(*args(sl)), N, n))
-    if over:        # an angle beyond the generated kernel's range of sine and cosine
+    def part(sl):
+        kernels.first_touch(O, sl.start, sl.stop)
+        return prep(O, sl.start, sl.stop)
+    # the first call compiles (or loads) the kernel, announced and under the kernel
+    # cache's lock: here, on one sample, before the threads start
+    over = prep(O, 0, 1)
+    over += sum(run_split(part, N, n))
+    if over:        # an angle beyond the kernel's range of sine and cosine
         from .analysis import _generic_worth_it
-        from .dynamics.fast import two_step_fast
         if engine == "auto" and not _generic_worth_it(N):
             return None                  # "auto": the reference takes these samples
-        return two_step_fast(mech, theta, theta_d, theta_dd, load_force, load_moment,
-                             stop=stop)
+        libm = kernels.prepare(mech, mode, theta, theta_d, theta_dd, load_force, load_moment,
+                               trig="libm")
+        libm(O, 0, 1)
+        run_split(lambda sl: libm(O, sl.start, sl.stop), N, n)
     return out
 
 

@@ -1,8 +1,8 @@
 """The on-disk cache of grmtool's compiled kernels, built so that it cannot break a run.
 
-Every kernel (the generic one of :mod:`.fast`, and each mechanism's generated one of
-:mod:`.generated`) is the Python source of a small module, compiled by numba on its first
-call. An *entry* of the cache is one folder, named by the kernel's key::
+Every kernel (each topology kernel of :mod:`.fast` and each mechanism's generated one of
+:mod:`.generated`, both written by :mod:`.emit`) is the Python source of a small module,
+compiled by numba on its first call. An *entry* of the cache is one folder, named by the kernel's key::
 
     <cache>/<key>/k_<key>.py          the module's source
     <cache>/<key>/__pycache__/...     numba's index (.nbi) and machine code (.nbc)
@@ -24,7 +24,9 @@ stderr meanwhile is passed on), and grmtool's LLVM options are set, then reset t
 defaults. Nothing here imports numba until a kernel is compiled or loaded.
 
 The cache's size is capped (:data:`DEFAULT_MAX_MB`, or ``$GRMTOOL_CACHE_MAX_MB``); when a
-new entry takes it over the cap, the least recently used entries are deleted.
+new entry takes it over the cap, the least recently used entries are deleted. The files
+of an entry, the cap and the listing are :mod:`.cache_entries`'s; the stderr filter is
+:mod:`.stderr_filter`'s.
 """
 from __future__ import annotations
 
@@ -33,18 +35,21 @@ import hashlib
 import importlib.util
 import json
 import os
-import shutil
 import stat
 import sys
 import tempfile
 import threading
-import time
 from collections import OrderedDict
 from pathlib import Path
 
-# bump when the generators (fast.py's kernel, generated.py's writer) change what they emit
-GENERATOR_VERSION = "3"
-DEFAULT_MAX_MB = 256            # cache size cap (MB); $GRMTOOL_CACHE_MAX_MB overrides it
+from . import cache_entries as _entries
+from .cache_entries import (DEFAULT_MAX_MB, _entry_lock, _file_record, _remove,  # noqa: F401
+                            _touch, _write_entry, configured_dir, entries, info, max_bytes,
+                            read_entry)
+from .stderr_filter import _StderrFilter
+
+# bump when the generator (emit.py and its stages) changes what it emits
+GENERATOR_VERSION = "4"
 LOADED_MAX = 64                 # kernels kept loaded in one process (least recently used go)
 
 # (option, value for grmtool's compiles, LLVM's default)
@@ -67,16 +72,6 @@ def have_numba() -> bool:
 
 
 # ---------------------------------------------------------------- where, and the key
-
-def configured_dir() -> Path:
-    """``$GRMTOOL_CACHE_DIR``, else ``$XDG_CACHE_HOME/grmtool/kernels``, else
-    ``~/.cache/grmtool/kernels``."""
-    env = os.environ.get("GRMTOOL_CACHE_DIR")
-    if env:
-        return Path(env)
-    base = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(base) / "grmtool" / "kernels"
-
 
 def _safe_folder(folder: Path) -> str | None:
     """Why ``folder`` may not hold the cache (None: it may): it must be a folder of this
@@ -194,140 +189,7 @@ def compile_message(estimate_s: float) -> str:
             " (later runs load it from the cache)")
 
 
-# ---------------------------------------------------------------- entries
-
-def _file_record(folder: Path) -> dict[str, list]:
-    rec = {}
-    for p in sorted(folder.rglob("*")):
-        if p.is_file() and p.name != "entry.json" and not p.name.endswith(".tmp"):
-            data = p.read_bytes()
-            rec[p.relative_to(folder).as_posix()] = [len(data), hashlib.sha256(data).hexdigest()]
-    return rec
-
-
-def read_entry(folder: Path, key: str) -> tuple[dict | None, str | None]:
-    """(entry.json, None) when the entry of ``key`` is whole, else (None, what is wrong);
-    (None, None) when there is no entry."""
-    if not folder.exists():
-        return None, None
-    meta_path = folder / "entry.json"
-    try:
-        meta = json.loads(meta_path.read_text())
-    except FileNotFoundError:
-        return None, "no entry.json (an interrupted compile?)"
-    except (OSError, ValueError) as exc:
-        return None, f"entry.json unreadable ({type(exc).__name__})"
-    if not isinstance(meta, dict) or meta.get("key") != key:
-        return None, "entry.json belongs to another kernel"
-    files = meta.get("files")
-    if not isinstance(files, dict) or not files:
-        return None, "entry.json lists no files"
-    for rel, want in files.items():
-        p = folder / rel
-        try:
-            data = p.read_bytes()
-        except OSError:
-            return None, f"{rel} is missing"
-        if [len(data), hashlib.sha256(data).hexdigest()] != want:
-            return None, f"{rel} is damaged (size or checksum)"
-    if not any(r.endswith(".nbc") for r in files):
-        return None, "no machine code"
-    return meta, None
-
-
-def _write_entry(folder: Path, key: str, signatures: list[str], parts: dict) -> None:
-    meta = {"key": key, "parts": parts, "signatures": sorted(set(signatures)),
-            "files": _file_record(folder), "created": time.time()}
-    fd, tmp = tempfile.mkstemp(dir=folder, suffix=".tmp")
-    with os.fdopen(fd, "w") as fh:
-        json.dump(meta, fh, indent=1)
-    os.replace(tmp, folder / "entry.json")
-
-
-@contextlib.contextmanager
-def _entry_lock(root: Path, key: str):
-    """An advisory lock of one entry across processes (none where fcntl is missing)."""
-    try:
-        import fcntl
-    except ImportError:                          # pragma: no cover - not POSIX
-        yield
-        return
-    fd = os.open(root / f".{key}.lock", os.O_RDWR | os.O_CREAT, 0o600)
-    try:
-        fcntl.flock(fd, fcntl.LOCK_EX)
-        yield
-    finally:
-        os.close(fd)
-
-
-def _remove(path: Path) -> None:
-    shutil.rmtree(path, ignore_errors=True)
-
-
 # ---------------------------------------------------------------- compiling safely
-
-class _StderrFilter:
-    """While active, file descriptor 2 is a pipe whose reader passes everything on to
-    the real stderr except LLVM's notes on loops (``... loop not vectorized ...``)."""
-
-    DROP = (b"loop not vectorized", b"remark: <unknown>:0:0:", b"warning: <unknown>:0:0:")
-
-    def __enter__(self):
-        try:
-            sys.stderr.flush()
-        except Exception:
-            pass
-        try:
-            self.saved = os.dup(2)
-        except OSError:                 # no stderr at all: nothing to filter
-            self.saved = None
-            return self
-        r, w = os.pipe()
-        os.dup2(w, 2)
-        os.close(w)
-        self.thread = threading.Thread(target=self._pump, args=(r,), daemon=True)
-        self.thread.start()
-        return self
-
-    def _pump(self, r: int) -> None:
-        buf = b""
-        with os.fdopen(r, "rb", buffering=0) as pipe:
-            while True:
-                chunk = pipe.read(65536)
-                if not chunk:
-                    break
-                buf += chunk
-                buf = self._forward(buf, final=False)
-        self._forward(buf, final=True)
-
-    def _forward(self, buf: bytes, final: bool) -> bytes:
-        *lines, rest = buf.split(b"\n")
-        out = [ln + b"\n" for ln in lines if not any(d in ln for d in self.DROP)]
-        # a partial line goes on at once (a progress bar), unless it may be LLVM's note
-        hold = any(rest.startswith(p) or p.startswith(rest) for p in (b"warning:", b"remark:"))
-        if rest and (final or not hold):
-            if not any(d in rest for d in self.DROP):
-                out.append(rest)
-            rest = b""
-        if out:
-            try:
-                os.write(self.saved, b"".join(out))
-            except OSError:
-                pass
-        return rest
-
-    def __exit__(self, *exc):
-        try:
-            sys.stderr.flush()
-        except Exception:
-            pass
-        if self.saved is None:
-            return False
-        os.dup2(self.saved, 2)        # the pipe's last writer closes: the reader ends
-        self.thread.join(timeout=5)
-        os.close(self.saved)
-        return False
-
 
 @contextlib.contextmanager
 def compiling():
@@ -457,11 +319,6 @@ class Kernel:
                     self.ready = True
 
 
-def _touch(folder: Path) -> None:
-    with contextlib.suppress(OSError):
-        os.utime(folder / "entry.json")
-
-
 def load(source: str, name: str = "kernel", estimate_s: float = 5.0,
          any_layout: tuple[int, ...] = ()) -> Kernel:
     """The kernel ``name`` of the module ``source`` (compiled or loaded on its first call;
@@ -509,71 +366,14 @@ _WHOLE: dict[str, int] = {}
 
 # ---------------------------------------------------------------- size, info, clear
 
-def max_bytes() -> int:
-    try:
-        mb = float(os.environ.get("GRMTOOL_CACHE_MAX_MB", DEFAULT_MAX_MB))
-    except ValueError:
-        mb = DEFAULT_MAX_MB
-    return int(mb * 1024 * 1024)
-
-
-def entries(root: Path | None = None) -> list[dict]:
-    """The cache's entries: folder, bytes, last use (s since the epoch), whole or not."""
-    root = configured_dir() if root is None else root
-    out = []
-    if not root.is_dir():
-        return out
-    for d in root.iterdir():
-        if not d.is_dir() or d.name.startswith("."):
-            continue
-        size = sum(p.stat().st_size for p in d.rglob("*") if p.is_file())
-        meta, why = read_entry(d, d.name)
-        try:
-            used = (d / "entry.json").stat().st_mtime
-        except OSError:
-            used = d.stat().st_mtime
-        out.append({"folder": d, "bytes": size, "last_used": used, "ok": meta is not None,
-                    "problem": why})
-    return sorted(out, key=lambda e: e["last_used"])
-
-
 def evict(keep: str | None = None, limit: int | None = None) -> list[Path]:
     """Delete least recently used entries until the cache is within ``limit`` bytes."""
-    root = cache_dir()
-    limit = max_bytes() if limit is None else limit
-    es = entries(root)
-    total = sum(e["bytes"] for e in es)
-    gone = []
-    for e in es:
-        if total <= limit:
-            break
-        if e["folder"].name == keep:
-            continue
-        _remove(e["folder"])
-        total -= e["bytes"]
-        gone.append(e["folder"])
-    return gone
-
-
-def info() -> dict:
-    root = configured_dir()
-    es = entries(root)
-    return {"folder": str(root), "entries": len(es), "bytes": sum(e["bytes"] for e in es),
-            "damaged": sum(not e["ok"] for e in es), "max_bytes": max_bytes()}
+    return _entries.evict(cache_dir(), keep, limit)
 
 
 def clear() -> int:
     """Delete every entry (and stale lock files); returns how many entries went."""
-    root = configured_dir()
-    n = 0
-    if root.is_dir():
-        for d in root.iterdir():
-            if d.is_dir() and not d.name.startswith("."):
-                _remove(d)
-                n += 1
-            elif d.name.startswith(".") and d.name.endswith(".lock"):
-                with contextlib.suppress(OSError):
-                    d.unlink()
+    n = _entries.clear_entries()
     with _LOCK:
         _LOADED.clear()
     return n

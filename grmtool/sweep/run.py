@@ -148,22 +148,23 @@ def _located_in_base(exc: GrmError, ctx: Context) -> GrmError:
     return type(exc)(exc.message, file=exc.file, key=exc.key)
 
 
-def sweep_engine(engine: str, samples: int) -> str:
-    """The engine a sweep runs: ``engine`` itself, or for "auto" the generic compiled
-    kernel (one compile for every variant, ~20 s once per machine) when the sweep's
-    ``samples`` (variants to run x samples of the trajectories) pay it back or it is
-    already cached, else the numpy reference (a small sweep waits on no compile)."""
+def sweep_engine(engine: str, samples: int, mech=None) -> str:
+    """The engine a sweep runs: ``engine`` itself, or for "auto" the topology kernel
+    ("compiled": one compile serves every variant of the base mechanism's topology, see
+    grmtool.dynamics.fast) when the sweep's ``samples`` (variants to run x samples of the
+    trajectories) pay its compile back or the base mechanism ``mech``'s is already
+    cached, else the numpy reference (a small sweep waits on no compile)."""
     if engine != "auto":
         return engine
     from ..analysis import _generic_worth_it
     from ..dynamics.fast import HAVE_NUMBA
-    return "compiled" if HAVE_NUMBA and _generic_worth_it(samples) else "numpy"
+    return "compiled" if HAVE_NUMBA and _generic_worth_it(samples, mech) else "numpy"
 
 
 def _variant_engine(engine: str) -> str:
-    """The inverse-dynamics engine of a variant: "auto" is the generic compiled kernel in
-    a sweep, since every variant is a new mechanism, for which a generated kernel would
-    first be compiled (seconds)."""
+    """The inverse-dynamics engine of a variant: "auto" is the topology kernel in a
+    sweep, since every variant is a new mechanism, for which a generated kernel would
+    first be compiled (seconds), while the variants of one topology share one kernel."""
     if engine != "auto":
         return engine
     from ..dynamics.fast import HAVE_NUMBA
@@ -310,7 +311,8 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, scheduler: str | None = None,
     done = set() if folder.fresh else folder.done_ids()
     todo = [v for v in plan.variants if v.id not in done]
     samples = len(todo) * sum(int(t.t.shape[0]) for _, t in plan.context.trajectories)
-    plan = replace(plan, context=with_engine(plan.context, sweep_engine(engine, samples)))
+    plan = replace(plan, context=with_engine(plan.context,
+                                                sweep_engine(engine, samples, plan.mechanism)))
     outcome = SweepOutcome(total=plan.n, skipped=plan.n - len(todo), ran=0, rows=[],
                            folder=folder)
     if progress is not None:

@@ -254,16 +254,19 @@ def test_unknown_engine(tmp_path):
         with_engine(plan.context, "fortran")
 
 
-def test_auto_engine_of_a_sweep_waits_on_no_compile_it_cannot_pay_back(monkeypatch):
-    """A small sweep runs on the reference; one whose samples pay the generic kernel's
-    compile back (or whose kernel is already cached) runs compiled; a named engine stays."""
+def test_auto_engine_of_a_sweep_waits_on_no_compile_it_cannot_pay_back(monkeypatch, tmp_path):
+    """A small sweep runs on the reference; one whose samples pay the topology kernel's
+    compile back (or whose base mechanism's kernel is already cached) runs compiled; a
+    named engine stays."""
     from grmtool import analysis
     from grmtool.dynamics import kernelcache
     from grmtool.sweep.run import sweep_engine
+    plan = plan_of(tmp_path, "parameters:\n  - {path: links.hand.mass, values: [2.0]}\n")
     monkeypatch.setattr(kernelcache, "is_cached", lambda source: False)
     assert sweep_engine("auto", 4 * 2001) == "numpy"
     assert sweep_engine("auto", analysis.GENERIC_MIN_SAMPLES) == "compiled"
+    assert sweep_engine("auto", 10, plan.mechanism) == "numpy"
     monkeypatch.setattr(kernelcache, "is_cached", lambda source: True)
-    assert sweep_engine("auto", 10) == "compiled"
+    assert sweep_engine("auto", 10, plan.mechanism) == "compiled"
     for e in ("numpy", "compiled", "generated"):
         assert sweep_engine(e, 10) == e

@@ -1,8 +1,8 @@
-"""The compiled (numba) two-step kernel equals the numpy reference implementation.
+"""The topology kernel (``engine="compiled"``: the generated source with the model's
+constants as an argument) equals the numpy reference implementation.
 
 Both implement the same equations; the reference is the one written for reading. Every
-output, every shipped mechanism, with a constant and a time-varying load, including a
-chunk size that is not a multiple of the kernel's block of samples.
+output, every shipped mechanism, with a constant and a time-varying load.
 """
 from __future__ import annotations
 
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 import grmtool
-from grmtool.dynamics.fast import BLOCK, HAVE_NUMBA
+from grmtool.dynamics.fast import HAVE_NUMBA
 
 ROOT = Path(__file__).resolve().parents[2]
 MECHS = sorted(p for p in (ROOT / "mechanisms").glob("*.yaml") if not p.name.endswith("-sweep.yaml"))
@@ -34,7 +34,7 @@ def _arrays(r):
 def test_compiled_equals_numpy(path):
     mech = grmtool.load_mechanism(path)
     rng = np.random.default_rng(7)
-    N = 2 * BLOCK + 37
+    N = 293
     q, qd, qdd = rng.normal(size=(3, N, mech.n_primary))
     lf, lm = rng.normal(size=(2, N, 3))
     a = grmtool.inverse_dynamics(mech, q, qd, qdd, load_force=lf, load_moment=lm, engine="compiled")

@@ -1,10 +1,12 @@
 """The kernel generated for one mechanism (:mod:`grmtool.dynamics.generated`) equals the
-numpy reference implementation, and the generic compiled kernel to round-off.
+numpy reference implementation, and the topology kernel (the same source with the
+constants as an argument, :mod:`grmtool.dynamics.fast`) to round-off.
 
 Every output, every shipped mechanism, with and without time-varying loads; its sine and
-cosine against numpy's; angles beyond its range of sine and cosine (the generic kernel
-takes them); its stopped (profiling) variants; the engine that "auto" picks; the on-disk
-cache. Random mechanisms run through it in tests/property.
+cosine against numpy's; angles beyond its range of sine and cosine (the same kernel with
+the C library's sine and cosine takes them); its stopped (profiling) variants; the
+engine that "auto" picks; the on-disk cache. Random mechanisms run through it in
+tests/property.
 """
 from __future__ import annotations
 
@@ -52,13 +54,13 @@ def _close(a: dict, b: dict, rel: float) -> None:
 
 @pytest.mark.parametrize("loads", [True, False], ids=["loads", "no-loads"])
 @pytest.mark.parametrize("path", MECHS, ids=lambda p: p.stem)
-def test_generated_equals_numpy_and_generic(path, loads):
+def test_generated_equals_numpy_and_topology(path, loads):
     mech = grmtool.load_mechanism(path)
     q, qd, qdd, lf, lm = _motion(mech, 301, loads=loads)
     gen = generated.two_step_generated(mech, q, qd, qdd, lf, lm)
     assert gen is not None
     _close(gen, _reference(mech, q, qd, qdd, lf, lm), 1e-12)
-    # the same operations as the generic kernel but for the exact folds and the trig
+    # the same operations as the topology kernel but for the exact folds
     _close(gen, two_step_fast(mech, q, qd, qdd, lf, lm), 1e-13)
     assert np.abs(gen["axial_residual"]).max() < 1e-9 * max(1.0, np.abs(gen["motor_torque"]).max())
 
@@ -80,7 +82,7 @@ def test_sine_and_cosine_against_numpy():
     assert kernel(far, np.empty(3), np.empty(3)) == 2
 
 
-def test_angles_beyond_the_trig_range_go_to_the_generic_kernel():
+def test_angles_beyond_the_trig_range_go_to_the_c_library_variant():
     mech = grmtool.load_mechanism(ROOT / "mechanisms" / "paper-3dof.yaml")
     q, qd, qdd, lf, lm = _motion(mech, 50, loads=False)
     q[17, 1] = 3.0e5                      # a joint that has turned ~48,000 revolutions
@@ -116,7 +118,7 @@ def test_auto_takes_the_generated_kernel_for_long_runs_or_once_compiled(tmp_path
     from grmtool.analysis import pick_engine
     from grmtool.dynamics import kernelcache
     mech = grmtool.load_mechanism(ROOT / "mechanisms" / "ring-1dof.yaml")
-    assert compiled_kernel(mech, 10, engine="compiled") == "generic"
+    assert compiled_kernel(mech, 10, engine="compiled") == "topology"
     assert compiled_kernel(mech, 10, engine="generated") == "generated"
     assert pick_engine(mech, GENERATED_MIN_SAMPLES) == "generated"
     session_cache = kernelcache.configured_dir()

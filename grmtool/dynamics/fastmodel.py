@@ -1,0 +1,154 @@
+"""The Mechanism's constants flattened into plain arrays (one per quantity, link or
+mesh order), from which :mod:`.emit` writes the compiled kernels; built once per
+Mechanism object and kept beside it (a weak reference: no cache keeps a Mechanism
+alive)."""
+from __future__ import annotations
+
+import hashlib
+import weakref
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class FastModel:
+    """The Mechanism's constants flattened into plain arrays for the compiled kernel."""
+
+    n: int
+    parent: np.ndarray
+    theta_offset: np.ndarray
+    rx: np.ndarray           # (L, 9)
+    p_child: np.ndarray      # (L, 3)
+    fixed_rot: np.ndarray    # (L, 9)
+    fixed_origin: np.ndarray  # (L, 3)
+    mass: np.ndarray
+    com: np.ndarray          # (L, 3)
+    inertia: np.ndarray      # (L, 9)
+    G: np.ndarray            # (J, n)
+    bearing_offset: np.ndarray
+    act_joint: np.ndarray
+    joint_act: np.ndarray    # (J,) actuator index or -1
+    gear_c: np.ndarray
+    gear_j: np.ndarray
+    gear_k: np.ndarray
+    mesh_rot: np.ndarray     # (m, 9)
+    contact: np.ndarray      # (m, 3)
+    radial_coef: np.ndarray
+    axial_coef: np.ndarray
+    blk_ptr: np.ndarray      # block b: equations/unknowns blk_eq[blk_ptr[b]:blk_ptr[b+1]]
+    blk_eq: np.ndarray
+    blk_unk: np.ndarray
+    blk_inv_ptr: np.ndarray  # inverse of block b: blk_inv[blk_inv_ptr[b]: ...] (row-major b x b)
+    blk_inv: np.ndarray
+    kn_ptr: np.ndarray       # known unknowns of block b and their coupling rows
+    kn_unk: np.ndarray
+    kn_coef_ptr: np.ndarray
+    kn_coef: np.ndarray      # (b x len(known)) row-major
+    gravity: np.ndarray
+    load_force: np.ndarray
+    load_moment: np.ndarray
+    load_point: np.ndarray
+
+
+def fast_model(mech) -> FastModel:
+    """Flatten ``mech`` once (cache it beside the Mechanism: see :func:`get_fast_model`)."""
+    L = mech.n_links
+    J = mech.n_joints
+    joint_act = -np.ones(J, dtype=np.int64)
+    for a, j in enumerate(mech.actuator_joint):
+        joint_act[j] = a
+    ptr, eq, unk, iptr, inv, kptr, kun, kcp, kco = [0], [], [], [0], [], [0], [], [0], []
+    for b in mech.step1_blocks:
+        eq += list(b.equations)
+        unk += list(b.unknowns)
+        ptr.append(len(eq))
+        inv += list(np.asarray(b.inverse).ravel())
+        iptr.append(len(inv))
+        kun += list(b.known)
+        kptr.append(len(kun))
+        kco += list(np.asarray(b.coupling).ravel())
+        kcp.append(len(kco))
+    gs = mech.gears
+    f = lambda a, dt=np.float64: np.require(np.asarray(a, dtype=dt), requirements=["C", "W"])
+    i64 = np.int64
+    return FastModel(
+        n=mech.n_primary, parent=f(mech.parent, i64), theta_offset=f(mech.theta_offset),
+        rx=f(mech.rot_x_alpha.reshape(L, 9)), p_child=f(mech.p_in_child),
+        fixed_rot=f(mech.fixed_rot.reshape(L, 9)), fixed_origin=f(mech.fixed_origin),
+        mass=f(mech.mass), com=f(mech.com_in_link), inertia=f(mech.inertia_in_link.reshape(L, 9)),
+        G=f(mech.G), bearing_offset=f(mech.bearing_offset), act_joint=f(mech.actuator_joint, i64),
+        joint_act=joint_act, gear_c=f(gs.carrier, i64), gear_j=f(gs.link_j, i64),
+        gear_k=f(gs.link_k, i64), mesh_rot=f(gs.mesh_rot_in_carrier.reshape(-1, 9)),
+        contact=f(gs.contact_in_carrier.reshape(-1, 3)), radial_coef=f(gs.radial_coef),
+        axial_coef=f(gs.axial_coef), blk_ptr=f(ptr, i64), blk_eq=f(eq, i64), blk_unk=f(unk, i64),
+        blk_inv_ptr=f(iptr, i64), blk_inv=f(inv), kn_ptr=f(kptr, i64), kn_unk=f(kun, i64),
+        kn_coef_ptr=f(kcp, i64), kn_coef=f(kco), gravity=f(mech.gravity),
+        load_force=f(mech.load_force), load_moment=f(mech.load_moment),
+        load_point=f(mech.load_point))
+
+
+def _per_mechanism(store: dict, mech) -> dict:
+    """A dict of values kept for ``mech`` while it lives: keyed by its id and dropped by
+    a weak reference's callback, so that no cache keeps a Mechanism alive."""
+    k = id(mech)
+    hit = store.get(k)
+    if hit is not None and hit[0]() is mech:
+        return hit[1]
+    d: dict = {}
+    store[k] = (weakref.ref(mech, lambda _r, k=k: store.pop(k, None)), d)
+    return d
+
+
+_CACHE: dict = {}
+
+
+def get_fast_model(mech) -> FastModel:
+    """The flattened constants of ``mech``, built once per Mechanism object."""
+    d = _per_mechanism(_CACHE, mech)
+    fm = d.get("fm")
+    if fm is None:
+        fm = d["fm"] = fast_model(mech)
+    return fm
+
+
+# ---------------------------------------------------------------- the topology kernel
+
+def _float_fields() -> tuple[str, ...]:
+    return tuple(f.name for f in fields(FastModel) if f.name not in _INT_FIELDS and f.name != "n")
+
+
+_INT_FIELDS = ("parent", "act_joint", "joint_act", "gear_c", "gear_j", "gear_k", "blk_ptr",
+               "blk_eq", "blk_unk", "blk_inv_ptr", "kn_ptr", "kn_unk", "kn_coef_ptr")
+
+
+def topology_key(fm: FastModel) -> str:
+    """A digest of what the topology kernel's source depends on: the index tables (links,
+    joints, actuators, meshes, step-1 blocks) and the shapes of the constant arrays, not
+    their values."""
+    h = hashlib.sha256(f"n={fm.n}".encode())
+    for name in _INT_FIELDS:
+        a = getattr(fm, name)
+        h.update(f"|{name}{a.shape}".encode())
+        h.update(np.ascontiguousarray(a, dtype=np.int64).tobytes())
+    for name in _float_fields():
+        h.update(f"|{name}{getattr(fm, name).shape}".encode())
+    return h.hexdigest()
+
+
+def flat_constants(fm: FastModel) -> np.ndarray:
+    """Every constant of ``fm`` in one vector (the float arrays in field order)."""
+    return np.concatenate([getattr(fm, name).ravel() for name in _float_fields()])
+
+
+def tagged(fm: FastModel) -> FastModel:
+    """``fm`` with each constant replaced by its index in :func:`flat_constants` (a float
+    that is an exact integer): the topology kernel written from it reads, as its
+    argument ``C``, the indices of the constants it uses, in order. (The writer in the
+    argument mode never looks at a constant's value, so the source is the same.)"""
+    tags, k = {}, 0
+    for name in _float_fields():
+        a = getattr(fm, name)
+        tags[name] = np.arange(k, k + a.size, dtype=np.float64).reshape(a.shape)
+        k += a.size
+    return replace(fm, **tags)

@@ -1,0 +1,159 @@
+"""The symbolic writer of the generated kernels (:mod:`.emit`): expressions as strings
+of Python source, constants folded exactly, and the lines that name them.
+
+A value is a :data:`Sym`: a float (a constant known when the source is written) or a
+string (an expression, or the name of one). The model's constants enter through
+:meth:`Writer.const`, in one of two modes:
+
+- ``"literal"``: the number itself, a float, so that a product with 0 is left out, a
+  product with 1 is the other factor, and a sum with 0 is the other term (exact in IEEE
+  arithmetic for finite values);
+- ``"argument"``: a name ``k_<i>`` read from the kernel's constants argument ``C[i]``
+  before the sample loop. Nothing that depends on the numbers is folded, so the source
+  depends only on the mechanism's topology and one compiled kernel serves every
+  mechanism of that topology. Only what is fixed for every mechanism (the base link's
+  identity rotation, its zero origin and rates) stays a float and is folded.
+
+Sums are written left to right, ``((t0 + t1) + t2) + ...``, as the numpy reference adds.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+Sym = float | str        # a constant, or an expression of the sample
+
+
+def fmt(c: float) -> str:
+    r = repr(float(c))
+    return f"({r})" if r.startswith("-") else r
+
+
+def s(a: Sym) -> str:
+    """``a`` as source text."""
+    return fmt(a) if isinstance(a, float) else a
+
+
+class Writer:
+    """The lines of a kernel's sample loop, and its model constants (see the module)."""
+
+    def __init__(self, mode: str = "literal"):
+        if mode not in ("literal", "argument"):
+            raise ValueError(f"unknown constants mode {mode!r}")
+        self.mode = mode
+        self.lines: list[str] = []
+        self.count = 0
+        self.values: list[float] = []      # argument mode: C, in the order of the names
+
+    def let(self, e: Sym, hint: str = "v") -> Sym:
+        """A name for expression ``e`` (constants and names are returned as they are)."""
+        if isinstance(e, float) or e.isidentifier():
+            return e
+        self.count += 1
+        name = f"{hint}_{self.count}"
+        self.lines.append(f"{name} = {e}")
+        return name
+
+    def lets(self, es, hint: str = "v") -> list[Sym]:
+        return [self.let(e, hint) for e in es]
+
+    def const(self, value) -> Sym:
+        """One model constant: the float (literal mode) or the name of ``C[i]``."""
+        v = float(value)
+        if self.mode == "literal":
+            return v
+        self.values.append(v)
+        return f"k_{len(self.values) - 1}"
+
+    def consts(self, a) -> list[Sym]:
+        """The model constants of array ``a``, flattened (row-major)."""
+        return [self.const(x) for x in np.asarray(a, dtype=float).ravel()]
+
+    def preamble(self) -> list[str]:
+        """The lines before the sample loop: each constant read into a local variable
+        once (so that the loop holds no load LLVM must prove free of aliasing)."""
+        return [f"k_{i} = C[{i}]" for i in range(len(self.values))]
+
+    def constants(self) -> np.ndarray:
+        """The argument C of the kernel (argument mode; one unused zero in literal mode)."""
+        return np.array(self.values if self.values else [0.0], dtype=np.float64)
+
+
+def mul(a: Sym, b: Sym) -> Sym:
+    if isinstance(a, float) and isinstance(b, float):
+        return a * b
+    if isinstance(a, float):
+        a, b = b, a
+    if isinstance(b, float):
+        if b == 0.0:
+            return 0.0
+        if b == 1.0:
+            return a
+        if b == -1.0:
+            return neg(a)
+        return f"({a} * {fmt(b)})"
+    return f"({a} * {b})"
+
+
+def neg(a: Sym) -> Sym:
+    return -a if isinstance(a, float) else f"(-{a})"
+
+
+def add(a: Sym, b: Sym) -> Sym:
+    if isinstance(a, float) and isinstance(b, float):
+        return a + b
+    if isinstance(b, float) and b == 0.0:
+        return a
+    if isinstance(a, float) and a == 0.0:
+        return b
+    return f"({s(a)} + {s(b)})"
+
+
+def sub(a: Sym, b: Sym) -> Sym:
+    if isinstance(a, float) and isinstance(b, float):
+        return a - b
+    if isinstance(b, float) and b == 0.0:
+        return a
+    if isinstance(a, float) and a == 0.0:
+        return neg(b)
+    return f"({s(a)} - {s(b)})"
+
+
+def total(*terms: Sym) -> Sym:
+    """``((t0 + t1) + t2) + ...``, left to right."""
+    acc: Sym = 0.0
+    first = True
+    for t in terms:
+        acc = t if first else add(acc, t)
+        first = False
+    return acc
+
+
+def dot(a, b) -> Sym:
+    return total(*(mul(x, y) for x, y in zip(a, b)))
+
+
+def cross(a, b) -> list[Sym]:
+    return [sub(mul(a[1], b[2]), mul(a[2], b[1])),
+            sub(mul(a[2], b[0]), mul(a[0], b[2])),
+            sub(mul(a[0], b[1]), mul(a[1], b[0]))]
+
+
+def vadd(a, b):
+    return [add(x, y) for x, y in zip(a, b)]
+
+
+def vsub(a, b):
+    return [sub(x, y) for x, y in zip(a, b)]
+
+
+def matvec(R, v):
+    """R (row-major 9) times v."""
+    return [dot(R[3 * r:3 * r + 3], v) for r in range(3)]
+
+
+def matTvec(R, v):
+    return [dot((R[c], R[3 + c], R[6 + c]), v) for c in range(3)]
+
+
+def col(R, c):
+    return [R[c], R[3 + c], R[6 + c]]
