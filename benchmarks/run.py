@@ -10,7 +10,8 @@ on all of them alike; the calls into new arrays run back to back, see ``new_memo
   motor torques + every mesh force + every joint reaction + energies and power/axial
   residuals (the full analysis, in process, into new output arrays);
 - the same kernel writing into preallocated output arrays (as Pinocchio's tau is);
-- the generic compiled kernel (one kernel for every mechanism), both ways;
+- the topology kernel (``engine="compiled"``: the same generated source with the model's
+  constants as an argument, one compile per topology), both ways;
 - grmtool two-step, numpy reference implementation;
 - grmtool simultaneous method (all balance equations per sample, batched);
 - Pinocchio rneaInParallel(1, ModelPool(model, 1), q, v, a, tau) on the mechanism's
@@ -113,7 +114,7 @@ def main() -> None:
     t["fast"] = best(lambda: ID(mech, q, qd, qdd, engine="compiled"), args.repeat)
     rows = [("grmtool two-step, generated kernel (full loads)", N / t["gen"]),
             ("  same, preallocated outputs (as Pinocchio's tau)", N / t["gen_pre"]),
-            ("grmtool two-step, generic compiled kernel", N / t["fast"]),
+            ("grmtool two-step, topology kernel (compiled)", N / t["fast"]),
             ("  same, preallocated outputs", N / t["fast_pre"])]
     n_ref = min(N, 200_000)
     t_np = best(lambda: grmtool.inverse_dynamics(mech, q[:n_ref], qd[:n_ref], qdd[:n_ref],

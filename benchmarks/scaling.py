@@ -11,7 +11,7 @@ accelerations ~ N(0, 5)):
 
 - two-step, ``engine="generated"`` (the kernel generated for that mechanism; its
   compilation, seconds per mechanism, is printed and not timed), N = 20000 samples;
-- two-step, ``engine="compiled"`` (the generic numba kernel), same samples;
+- two-step, ``engine="compiled"`` (the topology kernel: one compile per topology), same samples;
 - two-step, ``engine="numpy"`` (the array reference implementation), same samples;
 - ``method="simultaneous"``, N = 2000 samples, fed to ``inverse_dynamics`` in batches of
   at most ``--sim-batch-bytes`` of system matrices (its dense (6J)^2 matrix per sample is
@@ -174,7 +174,7 @@ class Case:
         return r
 
 
-HEAD = ("n", "links", "meshes", "links+meshes", "generated [us]", "generic [us]",
+HEAD = ("n", "links", "meshes", "links+meshes", "generated [us]", "topology [us]",
         "numpy [us]", "simultaneous [us]", "sim / generated", "compile [s]")
 
 
@@ -186,7 +186,7 @@ def fmt_row(r: dict) -> list[str]:
 
 
 def print_table(rows: list[dict]) -> None:
-    head = HEAD + ("generic wall", "sim wall")
+    head = HEAD + ("topology wall", "sim wall")
     w = [max(len(h), 8) for h in head]
     print("  ".join(h.rjust(k) for h, k in zip(head, w)))
     for r in rows:
@@ -195,7 +195,7 @@ def print_table(rows: list[dict]) -> None:
     print(f"checks (200 samples each): largest power residual / peak motor power"
           f" {max(r['power_residual_rel'] for r in rows):.1e}; largest |two-step - simultaneous|"
           f" motor torque / peak {max(r['torque_diff_rel'] for r in rows):.1e};"
-          f" |generated - generic| {max(r['generated_diff_rel'] for r in rows):.1e}")
+          f" |generated - topology| {max(r['generated_diff_rel'] for r in rows):.1e}")
 
 
 def print_markdown(rows: list[dict]) -> None:
@@ -218,7 +218,7 @@ def fits(rows: list[dict]) -> dict:
 
 
 def print_fits(layout: str, f: dict) -> None:
-    names = {"generated_us": "two-step (generated)", "two_step_us": "two-step (generic)",
+    names = {"generated_us": "two-step (generated)", "two_step_us": "two-step (topology)",
              "numpy_us": "two-step (numpy)",
              "sim_us": "simultaneous"}
     print(f"fits ({layout}): cost in us/sample")
@@ -240,7 +240,7 @@ def plot(results: dict[str, list[dict]], fit: dict[str, dict], png: Path) -> Non
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.4))
     style = {"base": "-", "local": "--"}
     series = (("generated_us", "two-step (generated kernel)", "C1", "D"),
-              ("two_step_us", "two-step (generic kernel)", "C0", "o"),
+              ("two_step_us", "two-step (topology kernel)", "C0", "o"),
               ("numpy_us", "two-step (numpy)", "C2", "s"),
               ("sim_us", "simultaneous", "C3", "^"))
     for layout, rows in results.items():
@@ -253,7 +253,7 @@ def plot(results: dict[str, list[dict]], fit: dict[str, dict], png: Path) -> Non
             ax1.plot(n, y, label=f"{label}, {tag}", **kw)
             ax2.plot(size, y, **kw)
         xs = np.linspace(size.min(), size.max(), 50)
-        for key, name in (("generated_us", "generated"), ("two_step_us", "generic")):
+        for key, name in (("generated_us", "generated"), ("two_step_us", "topology")):
             b, a, r2 = fit[layout][key]["line_size"]
             ax2.plot(xs, a + b * xs, color="k", lw=0.8, ls=style[layout],
                      label=f"line fit, {name} ({tag}): R$^2$={r2:.3f}")

@@ -122,10 +122,16 @@ _INT_FIELDS = ("parent", "act_joint", "joint_act", "gear_c", "gear_j", "gear_k",
                "blk_eq", "blk_unk", "blk_inv_ptr", "kn_ptr", "kn_unk", "kn_coef_ptr")
 
 
+def pattern(c: np.ndarray) -> np.ndarray:
+    """Which constants are exactly 0 (0), 1 (1), -1 (2) or any other value (3): those
+    that are 0 or ±1 fold in the topology kernel's source too (.symbolic.FOLDED)."""
+    return np.select([c == 0.0, c == 1.0, c == -1.0], [0, 1, 2], 3).astype(np.int8)
+
+
 def topology_key(fm: FastModel) -> str:
     """A digest of what the topology kernel's source depends on: the index tables (links,
-    joints, actuators, meshes, step-1 blocks) and the shapes of the constant arrays, not
-    their values."""
+    joints, actuators, meshes, step-1 blocks), the shapes of the constant arrays and
+    their :func:`pattern`, not the other values."""
     h = hashlib.sha256(f"n={fm.n}".encode())
     for name in _INT_FIELDS:
         a = getattr(fm, name)
@@ -133,6 +139,7 @@ def topology_key(fm: FastModel) -> str:
         h.update(np.ascontiguousarray(a, dtype=np.int64).tobytes())
     for name in _float_fields():
         h.update(f"|{name}{getattr(fm, name).shape}".encode())
+    h.update(pattern(flat_constants(fm)).tobytes())
     return h.hexdigest()
 
 
@@ -141,14 +148,19 @@ def flat_constants(fm: FastModel) -> np.ndarray:
     return np.concatenate([getattr(fm, name).ravel() for name in _float_fields()])
 
 
+TAG0 = 2.0     # a tag is TAG0 + the constant's index: never 0 or ±1
+
+
 def tagged(fm: FastModel) -> FastModel:
-    """``fm`` with each constant replaced by its index in :func:`flat_constants` (a float
-    that is an exact integer): the topology kernel written from it reads, as its
-    argument ``C``, the indices of the constants it uses, in order. (The writer in the
-    argument mode never looks at a constant's value, so the source is the same.)"""
+    """``fm`` with each constant that is not 0 or ±1 replaced by ``TAG0`` + its index in
+    :func:`flat_constants` (a float that is an exact integer): the topology kernel
+    written from it reads, as its argument ``C``, the tags of the constants it uses, in
+    order. (The writer in the argument mode looks at a constant's value only to fold 0
+    and ±1, which stay, so the source is the same.)"""
     tags, k = {}, 0
     for name in _float_fields():
         a = getattr(fm, name)
-        tags[name] = np.arange(k, k + a.size, dtype=np.float64).reshape(a.shape)
+        t = TAG0 + np.arange(k, k + a.size, dtype=np.float64).reshape(a.shape)
+        tags[name] = np.where(pattern(a) == 3, t, a)
         k += a.size
     return replace(fm, **tags)

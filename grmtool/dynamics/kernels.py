@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .emit import TRIG_LIMIT, KernelSource, kernel_source, output_rows
-from .fastmodel import _per_mechanism, flat_constants, get_fast_model, tagged, topology_key
+from .fastmodel import TAG0, _per_mechanism, flat_constants, get_fast_model, tagged, topology_key
 
 # numba is imported only when a compiled kernel runs (see .kernelcache)
 HAVE_NUMBA = importlib.util.find_spec("numba") is not None
@@ -121,11 +121,11 @@ def source_of(mech, mode: str, has_lf: bool, has_lm: bool, stop: int = 3,
             hit = _TOPOLOGIES.get(tk)
             if hit is None:
                 t = kernel_source(tagged(fm), rows, has_lf, has_lm, stop, mode, trig)
-                hit = _TOPOLOGIES[tk] = (t.source, t.constants.astype(np.int64))
+                hit = _TOPOLOGIES[tk] = (t.source, (t.constants - TAG0).astype(np.int64))
                 while len(_TOPOLOGIES) > TOPOLOGIES_MAX:
                     _TOPOLOGIES.popitem(last=False)
             _TOPOLOGIES.move_to_end(tk)
-            ks = KernelSource(hit[0], flat_constants(fm)[hit[1]] if hit[1].size else np.zeros(1))
+            ks = KernelSource(hit[0], flat_constants(fm)[hit[1]])
         per_mech[k] = ks
     return ks
 

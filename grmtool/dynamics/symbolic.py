@@ -9,10 +9,14 @@ string (an expression, or the name of one). The model's constants enter through
   product with 1 is the other factor, and a sum with 0 is the other term (exact in IEEE
   arithmetic for finite values);
 - ``"argument"``: a name ``k_<i>`` read from the kernel's constants argument ``C[i]``
-  before the sample loop. Nothing that depends on the numbers is folded, so the source
-  depends only on the mechanism's topology and one compiled kernel serves every
-  mechanism of that topology. Only what is fixed for every mechanism (the base link's
-  identity rotation, its zero origin and rates) stays a float and is folded.
+  before the sample loop, except the constants that are exactly 0 or ±1, which stay
+  floats and fold as above. The source then depends only on the mechanism's topology
+  and on which of its constants are 0 or ±1 (its *pattern*, e.g. a centre of mass on
+  the axis, an identity rotation), not on the other values, and one compiled kernel
+  serves every mechanism of that topology and pattern (:func:`.fastmodel.topology_key`).
+  The operations are those of the literal mode but for products and sums of two
+  constants, which the literal mode works out when it writes the source (the same IEEE
+  operation either way), so both modes give the same numbers.
 
 Sums are written left to right, ``((t0 + t1) + t2) + ...``, as the numpy reference adds.
 """
@@ -21,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 Sym = float | str        # a constant, or an expression of the sample
+FOLDED = (0.0, 1.0, -1.0)  # the constants that stay floats in the argument mode
 
 
 def fmt(c: float) -> str:
@@ -59,7 +64,7 @@ class Writer:
     def const(self, value) -> Sym:
         """One model constant: the float (literal mode) or the name of ``C[i]``."""
         v = float(value)
-        if self.mode == "literal":
+        if self.mode == "literal" or v in FOLDED:
             return v
         self.values.append(v)
         return f"k_{len(self.values) - 1}"
@@ -74,8 +79,8 @@ class Writer:
         return [f"k_{i} = C[{i}]" for i in range(len(self.values))]
 
     def constants(self) -> np.ndarray:
-        """The argument C of the kernel (argument mode; one unused zero in literal mode)."""
-        return np.array(self.values if self.values else [0.0], dtype=np.float64)
+        """The argument C of the kernel (argument mode; empty in literal mode)."""
+        return np.array(self.values, dtype=np.float64)
 
 
 def mul(a: Sym, b: Sym) -> Sym:

@@ -60,8 +60,11 @@ def test_generated_equals_numpy_and_topology(path, loads):
     gen = generated.two_step_generated(mech, q, qd, qdd, lf, lm)
     assert gen is not None
     _close(gen, _reference(mech, q, qd, qdd, lf, lm), 1e-12)
-    # the same operations as the topology kernel but for the exact folds
-    _close(gen, two_step_fast(mech, q, qd, qdd, lf, lm), 1e-13)
+    # the topology kernel does the same operations (the same folds of 0 and ±1; the
+    # products of two constants at run time): the same numbers
+    topo = two_step_fast(mech, q, qd, qdd, lf, lm)
+    for key in KEYS + ("axial_residual",):
+        assert np.array_equal(gen[key], topo[key]), key
     assert np.abs(gen["axial_residual"]).max() < 1e-9 * max(1.0, np.abs(gen["motor_torque"]).max())
 
 
