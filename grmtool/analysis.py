@@ -204,9 +204,9 @@ def run_compiled(mech: Mechanism, theta, theta_d, theta_dd, load_force=None, loa
     return o
 
 
-# [kernel branch] a compile of the topology kernel (~10-25 s) or of a kernel's
-# C-library variant pays back from here
-GENERIC_MIN_SAMPLES = 500_000
+# [kernel branch] a compile of the topology kernel or of a kernel's C-library variant
+# pays back from here: it costs what the generated kernel's does (the same operations)
+GENERIC_MIN_SAMPLES = GENERATED_MIN_SAMPLES
 
 
 def _generic_worth_it(samples: int, mech: Mechanism | None = None) -> bool:

@@ -31,6 +31,7 @@ of an entry, the cap and the listing are :mod:`.cache_entries`'s; the stderr fil
 from __future__ import annotations
 
 import contextlib
+import functools
 import hashlib
 import importlib.util
 import json
@@ -131,7 +132,8 @@ def cpu() -> tuple[str, str]:
     return _CPU
 
 
-def _version(dist: str) -> str:
+@functools.lru_cache(maxsize=None)     # (installed versions do not change in a process;
+def _version(dist: str) -> str:        # the lookup costs ~1 ms, once per kernel call)
     try:
         from importlib.metadata import version
         return version(dist)

@@ -195,8 +195,8 @@ def _same_results(a, ref, label: str, case) -> None:
 @budget(50)
 @given(case=mechanisms(), data=st.data())
 def test_two_step_equals_simultaneous(case, data, workdir):
-    """Both two-step engines (the numpy reference and the compiled kernel, when numba is
-    installed) against the simultaneous method, every output, 1e-9 of each column's peak
+    """The two-step method (the numpy reference; the compiled kernels below are tested
+    against it) against the simultaneous method, every output, 1e-9 of each column's peak
     (floor 1e-9 absolute)."""
     _record("two_step_vs_simultaneous", case)
     mech = load(case, workdir)
@@ -208,9 +208,6 @@ def test_two_step_equals_simultaneous(case, data, workdir):
                                         load_moment=lm, **kw)
 
     ref = run(method="two-step", engine="numpy")
-    if HAVE_NUMBA:
-        fast = run(method="two-step", engine="compiled")
-        _same_results(fast, ref, "compiled vs numpy two-step", case)
     sim = run(method="simultaneous")
     assert sim.inconsistent is None or not np.any(sim.inconsistent), \
         "the simultaneous method found no sign-consistent solution"
@@ -219,24 +216,32 @@ def test_two_step_equals_simultaneous(case, data, workdir):
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
-@budget(6)                                  # each example compiles its own kernel (seconds)
+@budget(10)                                 # each example compiles its own kernels (seconds)
 @given(case=mechanisms(), data=st.data())
-def test_generated_kernel_equals_numpy(case, data, workdir):
-    """The kernel generated for the mechanism (grmtool.dynamics.generated) against the
-    numpy reference, every output, as the generic kernel above."""
+def test_compiled_kernels_equal_numpy(case, data, workdir):
+    """Both compiled kernels of the one generator (grmtool.dynamics.emit) against the
+    numpy reference, every output: the mechanism's generated kernel (constants as
+    literals) and its topology kernel (``engine="compiled"``, constants as an argument;
+    every random mechanism is a topology of its own, so each compiles), which do the
+    same operations and so give the same numbers."""
     from grmtool.dynamics.generated import TRIG_LIMIT
-    _record("generated_vs_numpy", case)
+    _record("compiled_kernels_vs_numpy", case)
     mech = load(case, workdir)
     theta, theta_d, theta_dd = data.draw(motions(mech.n_primary), label="motion")
     lf, lm = _extra_load(data, len(theta))
-    assert np.abs(theta).max() < TRIG_LIMIT / 2      # (beyond, the generic kernel runs)
+    assert np.abs(theta).max() < TRIG_LIMIT / 2      # (beyond, the C library's trig runs)
 
     def run(engine):
         return grmtool.inverse_dynamics(mech, theta, theta_d, theta_dd, load_force=lf,
                                         load_moment=lm, engine=engine)
 
-    ref, gen = run("numpy"), run("generated")
+    ref, gen, topo = run("numpy"), run("generated"), run("compiled")
     _same_results(gen, ref, "generated vs numpy two-step", case)
+    _same_results(topo, ref, "topology vs numpy two-step", case)
+    for key in ("motor_torque", "tangential", "radial", "axial"):
+        assert np.array_equal(getattr(gen, key).array, getattr(topo, key).array), key
+    for key in ("joint_force", "joint_moment", "power_residual", "axial_residual"):
+        assert np.array_equal(getattr(gen, key), getattr(topo, key)), key
 
 
 # ------------------------------------------------------------------------ 2. power balance
