@@ -55,8 +55,8 @@ def sweep(
     no_plot: Annotated[bool, typer.Option("--no-plot", help="Skip the picture.")] = False,
     engine: Annotated[Engine, typer.Option(
         "--engine", metavar="ENGINE", help="Engine of the inverse dynamics of the variants: auto (= compiled),"
-                         " compiled (numba's generic kernel; loaded or compiled once per worker"
-                         " process), generated (a kernel generated and compiled for each"
+                         " compiled (the topology kernel: one compile serves every variant of the"
+                         " mechanism's topology; loaded or compiled once per worker process), generated (a kernel generated and compiled for each"
                          " variant, seconds each: for long trajectories only) or numpy (no"
                          " compile time; slower per variant).")] = Engine.auto,
     max_variants: Annotated[int, typer.Option(
