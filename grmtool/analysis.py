@@ -86,7 +86,8 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     end-effector load (end-effector frame), added to the file's constant load.
     engine: for the two-step method, "generated" (numba: a kernel generated for this
     mechanism, see :mod:`grmtool.dynamics.generated`), "compiled" (numba: the topology
-    kernel, one compile for every mechanism of the topology, see :mod:`grmtool.dynamics.fast`) or "numpy" (the reference implementation); "auto" takes
+    kernel, one compile for every mechanism of the topology, see
+    :mod:`grmtool.dynamics.fast`) or "numpy" (the reference implementation); "auto" takes
     the reference for short runs and the generated kernel once it pays back or is already
     compiled (see :func:`pick_engine`; ``run_samples``: the samples of the whole run this
     call is a part of, default N). The simultaneous method runs on numpy ("auto" or
@@ -224,13 +225,13 @@ def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_momen
     elapsed = time.perf_counter() - tic
     if o is None:
         return None
-    # [kernel branch] the kernels also write the motor powers and every joint's angle and
-    # rate (in their threads: no serial pass over the samples after them)
+    xi, speed = o["motor_torque"], o["motor_speed"]
     return build_results(
-        mech, t, "two-step", o["motor_torque"], o["motor_speed"], o["motor_power"],
-        o["tangential"], o["radial"], o["axial"], o["joint_force"], o["joint_moment"],
-        o["kinetic_energy"], o["potential_energy"], o["power_residual"], o["axial_residual"],
-        o["joint_angle"], o["joint_rate"], rates_derived, {"dynamics": elapsed})
+        mech, t, "two-step", xi, speed, xi * speed, o["tangential"], o["radial"], o["axial"],
+        o["joint_force"], o["joint_moment"], o["kinetic_energy"], o["potential_energy"],
+        o["power_residual"], o["axial_residual"],
+        # (J, n) @ (n, N), transposed: ten times faster than (N, n) @ (n, J) for small n
+        (mech.G @ theta.T).T, (mech.G @ theta_d.T).T, rates_derived, {"dynamics": elapsed})
 
 
 CHUNK_SAMPLES = 100_000

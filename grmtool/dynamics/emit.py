@@ -67,7 +67,7 @@ def kernel_source(fm, rows, has_lf: bool, has_lm: bool, stop: int = 3,
         raise ValueError(f"unknown trig {trig!r}")
     w = Writer(mode)
     m = fm.gear_c.shape[0]
-    ct, st, angle, rate, acc = joint_inputs(w, fm, trig)
+    ct, st, rate, acc = joint_inputs(w, fm, trig)
     s = forward_pass(w, fm, ct, st, rate, acc)
     end_effector_load(w, fm, s, has_lf, has_lm)
     if stop == 1:
@@ -79,7 +79,7 @@ def kernel_source(fm, rows, has_lf: bool, has_lm: bool, stop: int = 3,
                        + [(rows["motor_torque"] + a, x[m + a]) for a in range(len(x) - m)])
     out = mesh_forces(w, fm, s, x, rows)
     subtree_wrenches(w, fm, s)
-    out += motors_and_power(w, fm, s, x, angle, rate, rows)
+    out += motors_and_power(fm, s, x, rate, rows)
     out += reactions(w, fm, s, x, rows)
     return _module(w, out)
 
@@ -123,7 +123,7 @@ def output_rows(mech) -> dict[str, int]:
     sizes = [("motor_torque", na), ("motor_speed", na), ("tangential", m), ("radial", m),
              ("axial", m), ("joint_force", 3 * J), ("joint_moment", 2 * J),
              ("kinetic_energy", 1), ("potential_energy", 1), ("power_residual", 1),
-             ("axial_residual", 1), ("motor_power", na), ("joint_angle", J), ("joint_rate", J)]
+             ("axial_residual", 1)]
     rows, r = {}, 0
     for name, k in sizes:
         rows[name] = r

@@ -82,20 +82,15 @@ def subtree_wrenches(w: Writer, fm, s: Links) -> None:
             s.M[p] = w.lets(vadd(s.M[p], s.M[i]), f"M{p}")
 
 
-def motors_and_power(w: Writer, fm, s: Links, x, angle, rate, rows) -> list[tuple[int, Sym]]:
-    """Motor torques, speeds and powers, the energies and the power residual; every
-    joint's angle and rate (so that no pass over the samples follows the kernel's)."""
+def motors_and_power(fm, s: Links, x, rate, rows) -> list[tuple[int, Sym]]:
+    """Motor torques and speeds, the energies and the power residual."""
     m = fm.gear_c.shape[0]
     out = []
     pw: Sym = 0.0
     for a_ in range(fm.act_joint.shape[0]):
         xi, sp = x[m + a_], rate[int(fm.act_joint[a_])]
-        p_ = w.let(mul(xi, sp), "mp")
-        out += [(rows["motor_torque"] + a_, xi), (rows["motor_speed"] + a_, sp),
-                (rows["motor_power"] + a_, p_)]
-        pw = add(pw, p_)
-    for j in range(fm.parent.shape[0] - 1):
-        out += [(rows["joint_angle"] + j, angle[j]), (rows["joint_rate"] + j, rate[j])]
+        out += [(rows["motor_torque"] + a_, xi), (rows["motor_speed"] + a_, sp)]
+        pw = add(pw, mul(xi, sp))
     return out + [(rows["kinetic_energy"], s.E[0]), (rows["potential_energy"], s.E[1]),
                   (rows["power_residual"], sub(add(pw, s.E[3]), s.E[2]))]
 

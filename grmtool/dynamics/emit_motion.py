@@ -69,23 +69,20 @@ def joint_frame(fm, i: int) -> int:
 
 def joint_inputs(w: Writer, fm, trig: str):
     """Cosine and sine of the primary joint angles (computed in the kernel), and the
-    angles (without the D-H offsets), rates and accelerations of all joints (secondary
-    ones through G)."""
+    rates and accelerations of all joints (secondary ones through G)."""
     n, J = fm.n, fm.parent.shape[0] - 1
-    ct, st, angle, rate, acc = {}, {}, {}, {}, {}
+    ct, st, rate, acc = {}, {}, {}, {}
     for j in range(n):
         w.lines.append(f"x_{j} = {src(add(f'th[s, {j}]', w.const(fm.theta_offset[j + 1])))}")
         w.lines += sincos_lines(j, trig)
         ct[j], st[j] = f"ct_{j}", f"st_{j}"
-        angle[j] = f"th[s, {j}]"
         rate[j] = w.let(f"thd[s, {j}]", "rt")
         acc[j] = w.let(f"thdd[s, {j}]", "ac")
     for j in range(n, J):
         G = w.consts(fm.G[j])
-        angle[j] = total(0.0, *(mul(G[k], angle[k]) for k in range(n)))
         rate[j] = w.let(total(0.0, *(mul(G[k], rate[k]) for k in range(n))), "rt")
         acc[j] = w.let(total(0.0, *(mul(G[k], acc[k]) for k in range(n))), "ac")
-    return ct, st, angle, rate, acc
+    return ct, st, rate, acc
 
 
 def forward_pass(w: Writer, fm, ct, st, rate, acc) -> Links:

@@ -85,9 +85,7 @@ def new_outputs(mech, N: int, prefault: bool = True) -> dict:
     def part(name, k):
         return O[rows[name]:rows[name] + k]
     out = {name: part(name, k).T for name, k in (("motor_torque", na), ("motor_speed", na),
-                                                  ("tangential", m), ("radial", m), ("axial", m),
-                                                  ("motor_power", na), ("joint_angle", J),
-                                                  ("joint_rate", J))}
+                                                  ("tangential", m), ("radial", m), ("axial", m))}
     out["joint_force"] = part("joint_force", 3 * J).reshape(J, 3, N).transpose(2, 0, 1)
     out["joint_moment"] = part("joint_moment", 2 * J).reshape(J, 2, N).transpose(2, 0, 1)
     for name in ("kinetic_energy", "potential_energy", "power_residual", "axial_residual"):

@@ -23,8 +23,7 @@ from grmtool.dynamics.fast import HAVE_NUMBA, two_step_fast
 ROOT = Path(__file__).resolve().parents[2]
 MECHS = sorted(p for p in (ROOT / "mechanisms").glob("*.yaml") if not p.name.endswith("-sweep.yaml"))
 KEYS = ("motor_torque", "motor_speed", "tangential", "radial", "axial", "joint_force",
-        "joint_moment", "kinetic_energy", "potential_energy", "power_residual",
-        "motor_power", "joint_angle", "joint_rate")
+        "joint_moment", "kinetic_energy", "potential_energy", "power_residual")
 
 pytestmark = [pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed"),
               pytest.mark.slow]       # compiles kernels
@@ -42,8 +41,6 @@ def _reference(mech, q, qd, qdd, lf, lm):
     out = {k: getattr(r, k).array for k in ("motor_torque", "motor_speed", "tangential",
                                             "radial", "axial")}
     out.update({k: getattr(r, k) for k in KEYS[5:]})
-    # the kernels also write these (so that no serial pass follows them)
-    out.update(motor_power=r.motor_power.array, joint_angle=r.joint_angle, joint_rate=r.joint_rate)
     return out
 
 

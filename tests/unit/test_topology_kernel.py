@@ -19,8 +19,7 @@ ROOT = Path(__file__).resolve().parents[2]
 MECHS = sorted(p for p in (ROOT / "mechanisms").glob("*.yaml") if not p.name.endswith("-sweep.yaml"))
 PAPER = ROOT / "mechanisms" / "paper-3dof.yaml"
 KEYS = ("motor_torque", "motor_speed", "tangential", "radial", "axial", "joint_force",
-        "joint_moment", "kinetic_energy", "potential_energy", "power_residual",
-        "motor_power", "joint_angle", "joint_rate")
+        "joint_moment", "kinetic_energy", "potential_energy", "power_residual")
 
 
 def _motion(mech, N, seed=7):
@@ -32,8 +31,6 @@ def _reference(mech, q, qd, qdd, lf=None, lm=None):
     r = grmtool.inverse_dynamics(mech, q, qd, qdd, load_force=lf, load_moment=lm, engine="numpy")
     out = {k: getattr(r, k).array for k in KEYS[:5]}
     out.update({k: getattr(r, k) for k in KEYS[5:]})
-    # the kernels also write these (so that no serial pass follows them)
-    out.update(motor_power=r.motor_power.array, joint_angle=r.joint_angle, joint_rate=r.joint_rate)
     return out
 
 
