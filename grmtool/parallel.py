@@ -131,16 +131,17 @@ def run_compiled_threads(mech, theta, theta_d, theta_dd, load_force=None, load_m
         kernels.first_touch(O, sl.start, sl.stop)
         return prep(O, sl.start, sl.stop)
     # the first call compiles (or loads) the kernel, announced and under the kernel
-    # cache's lock: here, on one sample, before the threads start
-    over = prep(O, 0, 1)
-    over += sum(run_split(part, N, n))
+    # cache's lock: here, on one sample into a scratch array of the same type (not into
+    # O, whose first touch, a page of every row, would cost ~30 ms per 4e5 samples here)
+    prep(np.empty((O.shape[0], 1)), 0, 1)
+    over = sum(run_split(part, N, n))
     if over:        # an angle beyond the kernel's range of sine and cosine
         from .analysis import _generic_worth_it
         if engine == "auto" and not _generic_worth_it(N):
             return None                  # "auto": the reference takes these samples
         libm = kernels.prepare(mech, mode, theta, theta_d, theta_dd, load_force, load_moment,
                                trig="libm")
-        libm(O, 0, 1)
+        libm(np.empty((O.shape[0], 1)), 0, 1)
         run_split(lambda sl: libm(O, sl.start, sl.stop), N, n)
     return out
 
