@@ -162,10 +162,11 @@ def main() -> None:
 
 def thread_table(mech, ID, q, qd, qdd, pin, tree, Q, V, A, TAU, N, counts, repeat) -> None:
     """grmtool's full loads (generated kernel, threads over samples, grmtool.parallel,
-    new outputs) and Pinocchio's rneaInParallel at the same thread counts, interleaved
-    rounds."""
-    from grmtool.parallel import set_threads
+    new outputs), the same kernel in threads into reused outputs (as Pinocchio's tau) and
+    Pinocchio's rneaInParallel at the same thread counts, interleaved rounds."""
+    from grmtool.parallel import BufferRing, run_compiled_threads, set_threads
     pools = {k: pin.ModelPool(tree.model, k) for k in counts}
+    ring = BufferRing(1)
 
     def grm(k):
         set_threads(k)
@@ -173,19 +174,23 @@ def thread_table(mech, ID, q, qd, qdd, pin, tree, Q, V, A, TAU, N, counts, repea
     fns = {}
     for k in counts:
         fns[f"grmtool {k}"] = (lambda k=k: grm(k))
+        fns[f"reused {k}"] = (lambda k=k: run_compiled_threads(
+            mech, q, qd, qdd, engine="generated", n_threads=k, buffers=ring))
         fns[f"pin {k}"] = (lambda k=k: pin.rneaInParallel(k, pools[k], Q, V, A, TAU))
     t = best_of(fns, repeat)
     set_threads(1)
     print(f"threads (os.sched_getaffinity: {len(os.sched_getaffinity(0))} cores;"
           f" load average {os.getloadavg()[0]:.1f}):")
-    print(f"| threads | grmtool full loads [samples/s] | rneaInParallel [samples/s] | ratio |")
-    print("|---:|---:|---:|---:|")
+    print("| threads | grmtool full loads [samples/s] | into reused outputs [samples/s]"
+          " | rneaInParallel [samples/s] | full loads / rneaInParallel |")
+    print("|---:|---:|---:|---:|---:|")
     for k in counts:
-        g, p = N / t[f"grmtool {k}"], N / t[f"pin {k}"]
-        print(f"| {k} | {g:,.0f} | {p:,.0f} | {g / p:.2f}x |")
+        g, r, p = N / t[f"grmtool {k}"], N / t[f"reused {k}"], N / t[f"pin {k}"]
+        print(f"| {k} | {g:,.0f} | {r:,.0f} | {p:,.0f} | {g / p:.2f}x |")
     k0, k1 = counts[0], counts[-1]
     print(f"speed-up {k0} -> {k1} threads: grmtool {t[f'grmtool {k0}'] / t[f'grmtool {k1}']:.2f}x"
-          f" (target 1.8x), rneaInParallel {t[f'pin {k0}'] / t[f'pin {k1}']:.2f}x")
+          f" (target 1.8x), into reused outputs {t[f'reused {k0}'] / t[f'reused {k1}']:.2f}x,"
+          f" rneaInParallel {t[f'pin {k0}'] / t[f'pin {k1}']:.2f}x")
 
 
 if __name__ == "__main__":
