@@ -5,7 +5,7 @@ run in this process on one thread, each stage timed where it runs (process CPU t
 wall time):
 
 - ``read``: the next chunk of the trajectory file;
-- ``kernel``: the generated kernel (:func:`grmtool.parallel.run_compiled_threads`);
+- ``kernel``: the generated kernel (:func:`grmtool.engine.run_compiled_threads`);
 - ``angles+power``: the rest of :func:`grmtool.analysis.inverse_dynamics` (joint angles
   and rates ``G θ``, motor power, the Results);
 - ``peaks``: the summary's peaks, times and RMS (:meth:`grmtool.sink._Peaks.add_specs`);

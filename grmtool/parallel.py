@@ -1,4 +1,4 @@
-"""Every core: the mechanism's generated kernel over a range of samples, split into one
+"""Every core: the mechanism's compiled kernel over a range of samples, split into one
 contiguous part per thread.
 
 The kernels are compiled with ``nogil=True``, so threads of one process run them at the
@@ -10,10 +10,11 @@ bit, for any number of threads (tests/unit/test_parallel.py).
 - Threads: :func:`set_threads` (``--threads N``), else ``$GRMTOOL_THREADS``, else every
   core this process may run on (``os.sched_getaffinity``).
 - A call of fewer than ``MIN_PART`` samples per thread runs on one thread.
-- Only the generated kernel runs in threads; the generic kernel (short runs, sweeps) and
-  the fallback for angles beyond the generated kernel's trigonometry range run on one.
-  The threaded run itself is :func:`grmtool.analysis.engine.run_compiled_threads`: this
-  module knows threads and buffers, not engines (it imports nothing of the analysis).
+- Both compiled kernels (generated and topology, see grmtool.dynamics.emit) run in
+  threads, over the samples lo:hi of whole arrays; each thread first-touches its own
+  part of a new output array. The threaded run itself is
+  :func:`grmtool.analysis.engine.run_compiled_threads`: this module knows threads and
+  buffers, not engines (it imports nothing of the analysis).
 """
 from __future__ import annotations
 
@@ -83,7 +84,7 @@ def run_split(fn, n_samples: int, n_threads: int | None = None) -> list:
 
 
 class BufferRing:
-    """``size`` output buffers of the generated kernel, handed out in turn: a stream of
+    """``size`` output buffers of the compiled kernels, handed out in turn: a stream of
     chunks reuses memory that is already mapped instead of faulting in new pages for
     every chunk. A buffer is overwritten ``size`` calls after it was handed out."""
 

@@ -1,8 +1,8 @@
-"""Engine policy: which engine runs a method (numpy reference, generated or generic
+"""Engine policy: which engine runs a method (numpy reference, generated or topology
 compiled kernel), and the compiled two-step method's output arrays, in threads.
 
 The policy is one small function, :func:`pick_engine`; the compiled runs are
-:func:`run_compiled` (one thread) and :func:`run_compiled_threads` (the generated kernel
+:func:`run_compiled` (one thread) and :func:`run_compiled_threads` (the compiled kernel
 over parts of the samples, :mod:`grmtool.parallel`).
 """
 from __future__ import annotations
@@ -28,7 +28,9 @@ METHOD_ENGINES: dict[str, tuple[str, ...]] = {"two-step": ENGINES,
 # ~2 µs per sample. So a run of fewer samples than this takes the reference, unless the
 # generated kernel is already compiled (in this process or in the cache).
 GENERATED_MIN_SAMPLES = 100_000
-GENERIC_MIN_SAMPLES = 500_000    # the generic kernel's ~20 s compile pays back from here
+# a compile of the topology kernel or of a kernel's C-library variant pays back from here:
+# it costs what the generated kernel's does (the same operations)
+GENERIC_MIN_SAMPLES = GENERATED_MIN_SAMPLES
 
 
 def check_engine(method: str, engine: str) -> None:
@@ -76,20 +78,25 @@ def pick_engine(mech: Mechanism, samples: int, has_load_force: bool = False,
 
 def compiled_kernel(mech: Mechanism, samples: int, has_load_force: bool = False,
                     has_load_moment: bool = False, engine: Engine = "auto") -> str:
-    """Which compiled kernel a compiled run takes: "generated" or "generic" ("auto": the
-    generated one, which compiles in a fraction of the generic one's time)."""
+    """Which compiled kernel a compiled run takes: "generated" (the mechanism's constants
+    as literals) or "topology" (``engine="compiled"``: the constants as an argument, one
+    compile per topology); see :mod:`grmtool.dynamics.emit`."""
     check_engine("two-step", engine)
     if engine == "numpy":
         raise ValueError("engine 'numpy' runs no compiled kernel")
-    return "generic" if engine == "compiled" else "generated"
+    return "topology" if engine == "compiled" else "generated"
 
 
-def generic_worth_it(samples: int) -> bool:
-    """Whether "auto" takes the generic kernel for samples the generated one cannot run:
-    it is compiled already (cached), or ``samples`` pay its compile back."""
-    from ..dynamics import kernelcache
-    from ..dynamics.fast import generic_source
-    return samples >= GENERIC_MIN_SAMPLES or kernelcache.is_cached(generic_source())
+# both compiled kernels come from one generator (dynamics/emit.py): the kernel's mode, and
+# for angles beyond its sine and cosine range, the same kernel with the C library's
+KERNEL_MODE = {"generated": "literal", "topology": "argument"}
+
+
+def generic_worth_it(samples: int, mech: Mechanism | None = None) -> bool:
+    """Whether a compile of the topology kernel (or of a kernel's C-library variant, for
+    angles beyond the kernels' sine and cosine range) pays back, or ``mech``'s costs none."""
+    from ..dynamics import fast
+    return samples >= GENERIC_MIN_SAMPLES or (mech is not None and fast.available(mech))
 
 
 _generic_worth_it = generic_worth_it        # the name its callers knew
@@ -97,58 +104,57 @@ _generic_worth_it = generic_worth_it        # the name its callers knew
 
 def run_compiled(mech: Mechanism, theta, theta_d, theta_dd, load_force=None, load_moment=None,
                  engine: Engine = "auto", stop: int = 3) -> dict:
-    """The compiled two-step method's output arrays (see
-    :func:`grmtool.dynamics.fast.two_step_fast`), by the kernel :func:`compiled_kernel`
-    picks; the generic kernel also takes the samples whose angles are beyond the
-    generated kernel's range of sine and cosine."""
-    from ..dynamics.fast import two_step_fast
-    from ..dynamics.generated import two_step_generated
-    args = (mech, theta, theta_d, theta_dd, load_force, load_moment)
-    o = None
-    if compiled_kernel(mech, len(theta), load_force is not None, load_moment is not None,
-                       engine) == "generated":
-        o = two_step_generated(*args, stop=stop)
-        if o is None and engine == "auto" and not generic_worth_it(len(theta)):
+    """The compiled two-step method's output arrays, by the kernel :func:`compiled_kernel`
+    picks; samples whose angles are beyond the kernel's range of sine and cosine run
+    again through its C-library variant (for "auto", only when that pays: else None,
+    and the reference takes them)."""
+    from ..dynamics import kernels
+    mode = KERNEL_MODE[compiled_kernel(mech, len(theta), load_force is not None,
+                                       load_moment is not None, engine)]
+    args = (mech, mode, theta, theta_d, theta_dd, load_force, load_moment)
+    o = kernels.run(*args, stop=stop, libm_fallback=False)
+    if o is None:
+        if engine == "auto" and not generic_worth_it(len(theta)):
             return None                  # "auto": the reference takes these samples
-    return o if o is not None else two_step_fast(*args, stop=stop)
+        o = kernels.run(*args, stop=stop, trig="libm")
+    return o
 
 
 def run_compiled_threads(mech, theta, theta_d, theta_dd, load_force=None, load_moment=None,
                          engine="auto", stop: int = 3, n_threads: int | None = None,
                          buffers: BufferRing | None = None) -> dict:
-    """:func:`run_compiled` with the generated kernel in threads (and its outputs in a
+    """:func:`run_compiled` with the compiled kernel in threads (and its outputs in a
     buffer of ``buffers`` when given)."""
     n = n_threads or threads()
     N = len(theta)
-    has_lf, has_lm = load_force is not None, load_moment is not None
-    generated_kernel = compiled_kernel(mech, N, has_lf, has_lm, engine) == "generated"
-    if buffers is not None and generated_kernel and stop == 3 and N >= 2 * MIN_PART:
+    if buffers is not None and stop == 3 and N >= 2 * MIN_PART:
         n = max(n, 1)
-    elif (n <= 1 or N < 2 * MIN_PART or stop != 3 or not generated_kernel):
+    elif n <= 1 or N < 2 * MIN_PART or stop != 3:
         return run_compiled(mech, theta, theta_d, theta_dd, load_force, load_moment, engine,
                             stop=stop)
-    from ..dynamics import generated
-    kernel = generated._load(generated._source(mech, has_lf, has_lm, stop))
-    out = buffers.get(mech, N) if buffers is not None else generated.new_outputs(mech, N)
+    # the kernel runs over the samples lo:hi of whole C-contiguous arrays (one machine
+    # code for every part); each thread first-touches its part of the output
+    from ..dynamics import kernels
+    mode = KERNEL_MODE[compiled_kernel(mech, N, load_force is not None,
+                                       load_moment is not None, engine)]
+    prep = kernels.prepare(mech, mode, theta, theta_d, theta_dd, load_force, load_moment)
+    out = (buffers.get(mech, N) if buffers is not None
+           else kernels.new_outputs(mech, N, prefault=False))
     O = out["_O"]
-    th = np.ascontiguousarray(theta, dtype=np.float64)
-    thd = np.ascontiguousarray(theta_d, dtype=np.float64)
-    thdd = np.ascontiguousarray(theta_dd, dtype=np.float64)
-    dummy = np.zeros((1, 3))
-    lf = np.ascontiguousarray(load_force, dtype=np.float64) if has_lf else dummy
-    lm = np.ascontiguousarray(load_moment, dtype=np.float64) if has_lm else dummy
 
-    def args(sl):
-        return (th[sl], thd[sl], thdd[sl], lf[sl] if has_lf else lf, lm[sl] if has_lm else lm,
-                O[:, sl])
-    # the first call compiles (or loads) the kernel for column slices of O, announced and
-    # under the kernel cache's lock: here, on one sample, before the threads start
-    over = kernel(*args(slice(0, 1)))
-    over += sum(run_split(lambda sl: kernel(*args(sl)), N, n))
-    if over:        # an angle beyond the generated kernel's range of sine and cosine
-        from ..dynamics.fast import two_step_fast
+    def part(sl):
+        kernels.first_touch(O, sl.start, sl.stop)
+        return prep(O, sl.start, sl.stop)
+    # the first call compiles (or loads) the kernel, announced and under the kernel
+    # cache's lock: here, on one sample into a scratch array of the same type (not into
+    # O, whose first touch, a page of every row, would cost ~30 ms per 4e5 samples here)
+    prep(np.empty((O.shape[0], 1)), 0, 1)
+    over = sum(run_split(part, N, n))
+    if over:        # an angle beyond the kernel's range of sine and cosine
         if engine == "auto" and not generic_worth_it(N):
             return None                  # "auto": the reference takes these samples
-        return two_step_fast(mech, theta, theta_d, theta_dd, load_force, load_moment,
-                             stop=stop)
+        libm = kernels.prepare(mech, mode, theta, theta_d, theta_dd, load_force, load_moment,
+                               trig="libm")
+        libm(np.empty((O.shape[0], 1)), 0, 1)
+        run_split(lambda sl: libm(O, sl.start, sl.stop), N, n)
     return out
