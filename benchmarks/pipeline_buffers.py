@@ -19,7 +19,7 @@ import numpy as np
 
 from grmtool import load_mechanism
 from grmtool.analysis import pipeline
-from grmtool.parallel import BufferRing
+from grmtool.dynamics.parallel import BufferRing
 from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -1,6 +1,6 @@
 """Where the time of `grmtool analyze --summary-only` goes, stage by stage, per 10⁶
 samples: the streaming loop of :func:`grmtool.analysis.analyze_file` (reading, the
-kernel into reused buffers, an :class:`grmtool.sink.AnalysisSink` with ``summary_only``)
+kernel into reused buffers, an :class:`grmtool.output.sink.AnalysisSink` with ``summary_only``)
 run in this process on one thread, each stage timed where it runs (process CPU time and
 wall time):
 
@@ -8,11 +8,11 @@ wall time):
 - ``kernel``: the generated kernel (:func:`grmtool.engine.run_compiled_threads`);
 - ``angles+power``: the rest of :func:`grmtool.analysis.inverse_dynamics` (joint angles
   and rates ``G θ``, motor power, the Results);
-- ``peaks``: the summary's peaks, times and RMS (:meth:`grmtool.sink._Peaks.add_specs`);
-- ``spectra``: the load spectra (:meth:`grmtool.spectra.SpectraCollector.add`);
-- ``sink rest``: the rest of :meth:`grmtool.sink.AnalysisSink.add` (residuals, the
+- ``peaks``: the summary's peaks, times and RMS (:meth:`grmtool.output.sink._Peaks.add_specs`);
+- ``spectra``: the load spectra (:meth:`grmtool.output.spectra.SpectraCollector.add`);
+- ``sink rest``: the rest of :meth:`grmtool.output.sink.AnalysisSink.add` (residuals, the
   thinned copy for the plots);
-- ``finish``: :meth:`grmtool.sink.AnalysisSink.finish` without plots (rainflow residue,
+- ``finish``: :meth:`grmtool.output.sink.AnalysisSink.finish` without plots (rainflow residue,
   spectrum files, summary.json), once per run, not scaled.
 
 The chunks while the buffer ring is filled (their outputs first touch new memory) are
@@ -70,10 +70,10 @@ def main() -> None:
     args = ap.parse_args()
 
     import grmtool.analysis as an
-    import grmtool.parallel as par
+    import grmtool.dynamics.parallel as par
     from grmtool import load_mechanism
-    from grmtool.sink import SPECTRA_QUEUE, AnalysisSink, TableOptions, _Peaks
-    from grmtool.spectra import SpectraCollector
+    from grmtool.output.sink import SPECTRA_QUEUE, AnalysisSink, TableOptions, _Peaks
+    from grmtool.output.spectra import SpectraCollector
     from grmtool.trajectory.stream import iter_trajectory
 
     par.set_threads(1)

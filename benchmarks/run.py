@@ -77,7 +77,7 @@ def main() -> None:
     import pinocchio as pin
     from pin_tree import build_tree
 
-    from grmtool.parallel import set_threads
+    from grmtool.dynamics.parallel import set_threads
     set_threads(1)                      # the first table: one thread
     mech = grmtool.load_mechanism(args.mechanism)
     tree = build_tree(args.mechanism)
@@ -161,10 +161,10 @@ def main() -> None:
 
 
 def thread_table(mech, ID, q, qd, qdd, pin, tree, Q, V, A, TAU, N, counts, repeat) -> None:
-    """grmtool's full loads (generated kernel, threads over samples, grmtool.parallel,
+    """grmtool's full loads (generated kernel, threads over samples, grmtool.dynamics.parallel,
     new outputs), the same kernel in threads into reused outputs (as Pinocchio's tau) and
     Pinocchio's rneaInParallel at the same thread counts, interleaved rounds."""
-    from grmtool.parallel import BufferRing, run_compiled_threads, set_threads
+    from grmtool.dynamics.parallel import BufferRing, run_compiled_threads, set_threads
     pools = {k: pin.ModelPool(tree.model, k) for k in counts}
     ring = BufferRing(1)
 

@@ -24,7 +24,7 @@ _EXPORTS = {
     "Mechanism": "model.mechanism", "compile_mechanism": "model.compile",
     "load_spec": "schema", "parse_spec": "schema",
     "inverse_dynamics": "analysis", "analyze": "analysis",
-    "Results": "results", "Named": "results",
+    "Results": "analysis.results", "Named": "analysis.results",
 }
 
 __all__ = sorted(_EXPORTS) + ["load_mechanism"]

@@ -1,4 +1,4 @@
-"""The analysis: arrays in, :class:`~grmtool.results.Results` out.
+"""The analysis: arrays in, :class:`~grmtool.analysis.results.Results` out.
 
 - :mod:`.api`: :func:`analyze` (a trajectory in memory) and :func:`analyze_file` (a file
   into an analysis folder), the public API;

@@ -1,5 +1,5 @@
 """The public API of an analysis: a trajectory in memory into one
-:class:`~grmtool.results.Results` (:func:`analyze`), a trajectory file into an analysis
+:class:`~grmtool.analysis.results.Results` (:func:`analyze`), a trajectory file into an analysis
 folder (:func:`analyze_file`); both run the one chunked pipeline
 (:mod:`grmtool.analysis.pipeline`)."""
 from __future__ import annotations
@@ -7,7 +7,7 @@ from __future__ import annotations
 import time
 
 from ..model.mechanism import Mechanism
-from ..results import Results
+from .results import Results
 from .engine import Engine, Method, check_engine
 from .pipeline import CHUNK_SAMPLES, array_chunks, collect, drive, file_chunks
 
@@ -38,12 +38,12 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
     each stage (load, compile/cache load, kinematics, step 1, step 2, write) is recorded
     under "profile". ``engine``: see :func:`inverse_dynamics`; "auto" decides by
     ``expected_samples`` (the file's, estimated) and the samples read so far.
-    ``tables``: a :class:`grmtool.sink.TableOptions` (which tables, thinned, precision,
-    summary only); ``spectra``: write the load spectra (:mod:`grmtool.spectra`);
+    ``tables``: a :class:`grmtool.output.sink.TableOptions` (which tables, thinned, precision,
+    summary only); ``spectra``: write the load spectra (:mod:`grmtool.output.spectra`);
     ``stage=False``: write into ``out``, an existing (already staged) folder.
     """
-    from ..sink import AnalysisSink
-    from ..spectra import SpectraCollector
+    from ..output.sink import AnalysisSink
+    from ..output.spectra import SpectraCollector
     check_engine(method, engine)
     chunks = file_chunks(mech, trajectory_path, fmt=fmt, angle_unit=angle_unit, space=space,
                          chunk_rows=chunk_rows)
@@ -56,7 +56,7 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
         extra = dict(extra_summary or {})
         extra["warnings"] = list(mech.warnings) + list(run.warnings)
         if mech.fingerprint is not None and "fingerprint" not in extra:  # report --results checks it
-            from ..fingerprint import analysis_fingerprint
+            from ..model.fingerprint import analysis_fingerprint
             extra["fingerprint"] = analysis_fingerprint(mech.fingerprint, trajectory_path)
         if verify:
             other = "simultaneous" if method == "two-step" else "two-step"

@@ -3,7 +3,7 @@ compiled kernel), and the compiled two-step method's output arrays, in threads.
 
 The policy is one small function, :func:`pick_engine`; the compiled runs are
 :func:`run_compiled` (one thread) and :func:`run_compiled_threads` (the compiled kernel
-over parts of the samples, :mod:`grmtool.parallel`).
+over parts of the samples, :mod:`grmtool.dynamics.parallel`).
 """
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import numpy as np
 
 from ..dynamics import ENGINES
 from ..model.mechanism import Mechanism
-from ..parallel import MIN_PART, BufferRing, run_split, threads
+from ..dynamics.parallel import MIN_PART, BufferRing, run_split, threads
 
 Method = Literal["two-step", "simultaneous"]
 Engine = Literal["auto", "generated", "compiled", "numpy"]

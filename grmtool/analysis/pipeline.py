@@ -1,6 +1,6 @@
 """The one chunked pipeline of every analysis: a source of trajectory chunks, one driver
 that runs each chunk through the chosen engine into one
-:class:`~grmtool.results.Results` (:func:`grmtool.analysis.solve.inverse_dynamics`,
+:class:`~grmtool.analysis.results.Results` (:func:`grmtool.analysis.solve.inverse_dynamics`,
 which builds it by :func:`~grmtool.analysis.solve.build_results`), and a list of sinks
 that each chunk's Results are handed to, in order.
 
@@ -9,18 +9,18 @@ that each chunk's Results are handed to, in order.
 Sources (iterators of :class:`~grmtool.trajectory.Trajectory` chunks):
 :func:`array_chunks` (a trajectory in memory), :func:`file_chunks` (a CSV or Parquet
 file, read chunk by chunk: :func:`grmtool.trajectory.stream.iter_trajectory`). A mixture
-of motions (:mod:`grmtool.mixture`) is one run of the pipeline per motion.
+of motions (:mod:`grmtool.trajectory.mixture`) is one run of the pipeline per motion.
 
-Sinks (anything with ``add(results)``): :class:`grmtool.sink.AnalysisSink` (the tables,
+Sinks (anything with ``add(results)``): :class:`grmtool.output.sink.AnalysisSink` (the tables,
 the summary's peaks and RMS, the load spectra and the plots of an analysis folder) and
 :class:`Collector` (the chunks joined, for the Python API, ``report``'s sizing and the
 sweep's metrics). A sink's ``holds_chunks`` says how many chunks it may still read after
 ``add`` returned (None: it keeps them all); when every sink holds a bounded number, the
-driver reuses its output buffers from chunk to chunk (:class:`grmtool.parallel.BufferRing`:
+driver reuses its output buffers from chunk to chunk (:class:`grmtool.dynamics.parallel.BufferRing`:
 memory already mapped instead of new pages for every chunk).
 
 Used by :func:`grmtool.analysis.analyze` (in memory), :func:`grmtool.analysis.analyze_file`
-(``grmtool analyze``; mixtures: :func:`grmtool.mixture.analyze_mixture`),
+(``grmtool analyze``; mixtures: :func:`grmtool.trajectory.mixture.analyze_mixture`),
 :func:`grmtool.sizing.run.run_report` (``grmtool report``) and the sweep
 (:func:`grmtool.sweep.run.evaluate_variant`, through ``analyze``).
 """
@@ -32,8 +32,8 @@ from dataclasses import dataclass, field
 
 
 from ..model.mechanism import Mechanism
-from ..parallel import BufferRing, prefetch, threads
-from ..results import Results, concatenate, disagreement
+from ..dynamics.parallel import BufferRing, prefetch, threads
+from .results import Results, concatenate, disagreement
 from ..trajectory.trajectory import Trajectory
 from .engine import check_engine, pick_engine, run_compiled
 from .profile import add_chunk_profile, new_profile

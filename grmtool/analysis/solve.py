@@ -1,4 +1,4 @@
-"""One chunk of samples through an engine into :class:`~grmtool.results.Results`:
+"""One chunk of samples through an engine into :class:`~grmtool.analysis.results.Results`:
 :func:`inverse_dynamics` (any method, any engine) and :func:`build_results`, the one
 place Results are made from an engine's arrays."""
 from __future__ import annotations
@@ -14,7 +14,7 @@ from ..dynamics.simultaneous import simultaneous
 from ..dynamics.two_step import two_step
 from ..errors import TrajectoryError
 from ..model.mechanism import Mechanism
-from ..results import Named, Results
+from .results import Named, Results
 from .engine import Engine, Method, check_engine, pick_engine, run_compiled_threads
 
 
@@ -46,7 +46,7 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     compiled (see :func:`pick_engine`; ``run_samples``: the samples of the whole run this
     call is a part of, default N). The simultaneous method runs on numpy ("auto" or
     "numpy"). Unknown or invalid choices raise a ValueError listing the valid ones.
-    buffers: a :class:`grmtool.parallel.BufferRing` whose output arrays the generated
+    buffers: a :class:`grmtool.dynamics.parallel.BufferRing` whose output arrays the generated
     kernel may reuse (streaming: the Results then live only until the ring comes round).
     """
     check_engine(method, engine)

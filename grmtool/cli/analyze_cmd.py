@@ -38,8 +38,8 @@ def analyze(
     import time
     from .. import load_mechanism
     from ..analysis import analyze_file
-    from ..output import check_target
-    from ..sink import TableOptions
+    from ..output.tables import check_target
+    from ..output.sink import TableOptions
     from ..trajectory.stream import trajectory_format
     from .render import analysis_summary, profile_table
     tic = time.perf_counter()
@@ -50,7 +50,7 @@ def analyze(
         mech = load_mechanism(mechanism)
         if no_friction:
             mech = mech.without_friction()
-        from ..mixture import is_mixture_file
+        from ..trajectory.mixture import is_mixture_file
         if is_mixture_file(trajectory):      # a duty-cycle file: several motions with shares
             _analyze_mixture(mech, trajectory, out, force, not no_plots, format, method.value,
                              table_opts, not no_spectra)
@@ -90,7 +90,7 @@ def analyze(
 
 
 def _analyze_mixture(mech, path, out, force, plots, fmt, method, table_opts, spectra) -> None:
-    from ..mixture import analyze_mixture
+    from ..trajectory.mixture import analyze_mixture
     summary = with_progress(
         lambda cb: analyze_mixture(mech, path, out, force=force, plots=plots,
                                    out_format=fmt.value if fmt is not None else None,

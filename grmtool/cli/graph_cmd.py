@@ -17,12 +17,12 @@ def graph(
 ):
     """Show the mechanism's structure: graph, canonical graph, roles, gear ratios,
     structure matrix, transmission lines and the two-step solve order."""
-    from ..graphview import graph_data
+    from ..view.graphview import graph_data
     from .. import load_mechanism
     data = graph_data(load_mechanism(mechanism))
     if png is not None:
         from ..errors import OutputError
-        from ..plots import plot_canonical_graph, save
+        from ..view.plots import plot_canonical_graph, save
         try:
             save(plot_canonical_graph(data), png)
         except OSError as exc:

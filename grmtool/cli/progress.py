@@ -35,7 +35,7 @@ def with_progress(fn, total: int, label: str):
 
 @contextmanager
 def command_threads(threads: Optional[int]):
-    """--threads N for the kernels (grmtool.parallel) while the command runs, restored
+    """--threads N for the kernels (grmtool.dynamics.parallel) while the command runs, restored
     after it (an in-process caller keeps its own setting); None keeps the default."""
     if threads is None:
         yield
@@ -43,7 +43,7 @@ def command_threads(threads: Optional[int]):
     from ..errors import GrmError
     if threads < 1:
         raise GrmError(f"--threads takes a whole number >= 1, got {threads}", key="--threads")
-    from .. import parallel
+    from ..dynamics import parallel
     previous = parallel._state["threads"]
     parallel.set_threads(threads)
     try:

@@ -68,9 +68,9 @@ def simulate(
     import numpy as np
     from .. import load_mechanism
     from ..errors import TrajectoryError
-    from ..output import check_target
-    from ..simulate import read_torque_csv, simulate_torques, simulate_tracking
-    from ..simulation_folder import write_simulation
+    from ..output.tables import check_target
+    from ..dynamics.simulate import read_torque_csv, simulate_torques, simulate_tracking
+    from ..output.simulation import write_simulation
     if (torques is None) == (track is None):
         raise TrajectoryError("give exactly one of --torques (motor torques to integrate) and"
                               " --track (a trajectory to follow)", key="--torques")

@@ -10,7 +10,7 @@ Two kinds of kernel come from the one generator (see :mod:`.emit`):
 
 Every kernel is ``kernel(th, thd, thdd, lf, lm, C, O, lo, hi) -> count`` over the
 samples ``lo:hi`` of whole, C-contiguous arrays: one machine code serves one call or
-threads over parts of the samples (:mod:`grmtool.parallel`), and every sample runs the
+threads over parts of the samples (:mod:`grmtool.dynamics.parallel`), and every sample runs the
 same instructions whatever the split, so the results do not depend on the thread count.
 A sample whose angle is beyond :data:`TRIG_LIMIT` is counted; :func:`run` then computes
 the call again with the C library's sine and cosine (the same source, ``trig="libm"``).

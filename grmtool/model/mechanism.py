@@ -145,7 +145,7 @@ class Mechanism:
     # ^ the file's sizing keys, compiled (grmtool.model.sizing_part): they feed the report
     #   and the sweep's "sizing" metric
     fingerprint: str | None = field(default=None, repr=False, compare=False)
-    # ^ "sha256:<hex>" of the validated file (grmtool.fingerprint.mechanism_fingerprint):
+    # ^ "sha256:<hex>" of the validated file (grmtool.model.fingerprint.mechanism_fingerprint):
     #   summary.json records it, `report --results` checks it
     frame_in_file: np.ndarray | None = field(default=None, repr=False, compare=False)
     # ^ (L, 4, 4) each link's internal frame in the frame its file gives (E_i, N_i = U_i E_i;

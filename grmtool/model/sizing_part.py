@@ -286,6 +286,6 @@ def compiled_parts(spec: MechanismSpec, lines: LineMap | None = None,
     """The Mechanism's fields besides the dynamics (``compile_mechanism``'s hook): the
     file's angle unit (display), the :class:`SizingPart` and the content fingerprint
     (``summary.json``; ``report --results`` checks it), so nothing below reads the spec."""
-    from ..fingerprint import mechanism_fingerprint
+    from .fingerprint import mechanism_fingerprint
     return {"angle_unit": spec.angle_unit, "sizing": build_sizing_part(spec, lines, file),
             "fingerprint": mechanism_fingerprint(spec)}

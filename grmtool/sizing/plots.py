@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..plots import _pyplot, save
+from ..view.plots import _pyplot, save
 
 
 def safe_name(name: str) -> str:

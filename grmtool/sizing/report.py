@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..results import Results
+from ..analysis.results import Results
 from . import config, loads as ld
 from .bearings import size_joint
 from .gears import PairGeometry, size_pair

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ..errors import GrmError
-from ..fingerprint import analysis_fingerprint, check_fresh
+from ..model.fingerprint import analysis_fingerprint, check_fresh
 from . import config
 from .report import Report, build_report
 from .write import write_report
@@ -32,7 +32,7 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     ``out``, or into the analysis folder itself). ``runner(fn, total, label)`` runs the
     analysis (a progress bar in the CLI); ``engine``: see :func:`grmtool.inverse_dynamics`."""
     from .. import load_mechanism
-    from ..output import check_target, read_analysis
+    from ..output.tables import check_target, read_analysis
     if (trajectory is None) == (results is None):
         raise GrmError("give either a trajectory file (TRAJ.csv, analysed now) or --results DIR"
                        " (an analysis folder), not both" if trajectory is not None else
@@ -50,7 +50,7 @@ def run_report(mechanism: Path, trajectory: Path | None = None, *, results: Path
     inputs = {"mechanism": str(mechanism)}
     config.check(mech.sizing)                     # before a long run, not after it
     config.check_gears(mech)
-    from ..mixture import is_mixture_file
+    from ..trajectory.mixture import is_mixture_file
     if trajectory is not None and is_mixture_file(trajectory):
         rep = _mixture_report(mech, trajectory, target, inputs, plots, force, runner)
         return ReportRun(rep, target)
@@ -93,9 +93,9 @@ def _summary(folder: Path) -> dict:
 
 def _mixture_report(mech, path, target, inputs, plots, force, runner):
     """Size over a duty-cycle file's mixture of motions by Miner's rule
-    (:func:`grmtool.mixture.mixture_results`); the report folder holds the report only
+    (:func:`grmtool.trajectory.mixture.mixture_results`); the report folder holds the report only
     (each motion's analysis: ``grmtool analyze`` with the duty-cycle file)."""
-    from ..mixture import mixture_results, read_mixture
+    from ..trajectory.mixture import mixture_results, read_mixture
     motions = read_mixture(path)
     res, info = runner(lambda cb: mixture_results(
         mech, motions, lambda m: _analyze(mech, m.trajectory, m.angle_unit, m.space)), 0,

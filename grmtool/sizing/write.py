@@ -1,13 +1,13 @@
 """Writing a report folder: report.json (every number), report.md (the tables, the
 methods, the inputs echoed, the plots linked) and the PNG plots, staged like an analysis
-folder (:func:`grmtool.output.staged_folder`)."""
+folder (:func:`grmtool.output.tables.staged_folder`)."""
 from __future__ import annotations
 
 import json
 import shutil
 from pathlib import Path
 
-from ..output import REPORT_MARKER, staged_folder
+from ..output.tables import REPORT_MARKER, staged_folder
 from .report import Report, bearing_details, gear_details, motor_details, tables
 from .reducers import reducer_details
 
@@ -141,7 +141,7 @@ def write_report(report: Report, target: Path, *, plots: bool = True, force: boo
                 else:
                     shutil.copy2(item, tmp / item.name)
         if analysis is not None:
-            from ..sink import write_analysis_files
+            from ..output.sink import write_analysis_files
             write_analysis_files(analysis, tmp, plots=plots, extra_summary=analysis_extra)
         _write(report, tmp, plots, results if results is not None else analysis)
     return target

@@ -1,4 +1,4 @@
-"""Metrics: what a sweep records of each variant's :class:`~grmtool.results.Results`.
+"""Metrics: what a sweep records of each variant's :class:`~grmtool.analysis.results.Results`.
 
 A :class:`Metric` has a name and gives one or more columns ``<name>.<item>`` (``item``
 is an actuator, gear pair or joint of the mechanism). ``columns(mech)`` lists them
@@ -24,7 +24,7 @@ from typing import Literal
 import numpy as np
 
 from ..model.mechanism import Mechanism
-from ..results import Results
+from ..analysis.results import Results
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ class Metric:
     #: over a duty-cycle file's mixture of motions (docs/sweep.md): ``"worst"`` the worst
     #: of the motions' values (peaks), ``"rms"`` √(Σ share · value²) (RMS over the
     #: operating time), ``"joined"`` computed on the equivalent cycle of
-    #: :func:`grmtool.mixture.mixture_results` (Miner's rule: sizing)
+    #: :func:`grmtool.trajectory.mixture.mixture_results` (Miner's rule: sizing)
     mixture: Literal["worst", "rms", "joined"] = "joined"
 
 

@@ -43,10 +43,10 @@ class Context:
 
 @dataclass(frozen=True)
 class MixtureInput:
-    """A sweep trajectory that is a duty-cycle file (:mod:`grmtool.mixture`): its motions
+    """A sweep trajectory that is a duty-cycle file (:mod:`grmtool.trajectory.mixture`): its motions
     (name, share, ...) with their trajectories, read once by the client."""
 
-    motions: tuple                       # of grmtool.mixture.Motion
+    motions: tuple                       # of grmtool.trajectory.mixture.Motion
     trajectories: tuple[Trajectory, ...]
 
     @property
@@ -73,7 +73,7 @@ def read_whole_trajectory(path, mech: Mechanism, angle_unit: str = "rad",
 
 
 def _read_mixture_input(path: Path, mech: Mechanism) -> MixtureInput:
-    from ..mixture import read_mixture
+    from ..trajectory.mixture import read_mixture
     motions = read_mixture(path)
     return MixtureInput(tuple(motions), tuple(
         read_whole_trajectory(m.trajectory, mech, m.angle_unit, m.space) for m in motions))
@@ -186,7 +186,7 @@ def plan_sweep(path: str | Path, max_variants: int | None = None) -> SweepPlan:
     paths = {p.column: check_path(base, p, i, lines, file, mech_file)
              for i, p in enumerate(spec.parameters)}
 
-    from ..mixture import is_mixture_file
+    from ..trajectory.mixture import is_mixture_file
     trajectories = []
     for t in spec.trajectory_specs():
         if is_mixture_file(t.path):          # a duty-cycle file: a mixture of motions

@@ -5,7 +5,7 @@ from __future__ import annotations
 import ast
 from pathlib import Path
 
-from ..plots import _pyplot
+from ..view.plots import _pyplot
 from .select import Ranking
 
 
@@ -102,6 +102,6 @@ def plot_pareto(rows: list[dict], ranking: Ranking, x_label: str, y_label: str,
 
 
 def save_pareto(rows, ranking, x_label, y_label, path: Path, title: str = "") -> Path:
-    from ..plots import save
+    from ..view.plots import save
     save(plot_pareto(rows, ranking, x_label, y_label, title), path)
     return Path(path)

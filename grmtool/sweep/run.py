@@ -106,7 +106,7 @@ def _mixture_metrics(ctx: Context, mech, mix: MixtureInput, metrics: dict,
     """A duty-cycle file's metrics: per motion (columns ``<column>.<motion>``) and over
     the mixture (by each metric's ``mixture`` rule), folded into ``metrics``."""
     from ..analysis import analyze
-    from ..mixture import mixture_results
+    from ..trajectory.mixture import mixture_results
     from .metrics import accumulate, mixture_values
     engine = _variant_engine(ctx.engine, mech)
     parts = {m.name: analyze(mech, t, method=ctx.method, engine=engine)

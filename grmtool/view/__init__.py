@@ -105,7 +105,7 @@ def write_view_png(mech: Mechanism, out: Path) -> Path:
     scene = view_scene(mech)
 
     def write(p: Path):
-        from ..plots import _pyplot
+        from .plots import _pyplot
         fig = draw_scene(mech, scene)
         fig.savefig(p, dpi=110, format="png")
         _pyplot().close(fig)

@@ -12,7 +12,7 @@ def draw_scene(mech: Mechanism, scene: Scene, pose: int = 0):
     """A figure of one pose: links, joint axes, gears (pitch discs and cone faces), pitch
     points, motors, with a legend."""
     from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-    from ..plots import _pyplot
+    from .plots import _pyplot
     plt = _pyplot()
     fig = plt.figure(figsize=(8, 6.4))
     ax = fig.add_subplot(111, projection="3d")

@@ -98,7 +98,7 @@ def test_summary_only_long_chunks_compiled_peaks(tmp_path, monkeypatch):
     """Chunks long enough for the compiled peaks pass (rows of the generated kernel's
     output, bearing magnitudes never built): the summary and spectra are those of the
     full run's numpy peaks over the written tables, to the bit."""
-    from grmtool import streamstats
+    from grmtool.output import streamstats
     traj = tmp_path / "long.csv"
     ok("trajectory", PAPER, "--out", traj, "--via", "60,20,-30", "--return",
        "--duration", "0.3", "--rate", "1000", "--repeat", "100")

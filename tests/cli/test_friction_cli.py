@@ -148,7 +148,7 @@ def test_fingerprint_sees_friction_but_not_its_absence():
     """A file without friction keys keeps its fingerprint (the golden outputs check the
     values); any friction key that changes a result is seen."""
     import grmtool
-    from grmtool.fingerprint import mechanism_fingerprint
+    from grmtool.model.fingerprint import mechanism_fingerprint
     from grmtool.schema import load_spec
     plain, lossy = load_spec(BENDIX)[0], load_spec(FRICTION)[0]
     assert mechanism_fingerprint(plain) != mechanism_fingerprint(lossy)

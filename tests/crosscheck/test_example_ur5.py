@@ -19,7 +19,7 @@ TRAJECTORY = EXAMPLE.with_name("ur5-bevel-wrist-move.csv")
 def test_engines_agree_on_the_shipped_trajectory(engine):
     import numpy as np
     import grmtool
-    from grmtool.results import disagreement
+    from grmtool.analysis.results import disagreement
     from grmtool.trajectory import read_trajectory_csv
     mech = grmtool.load_mechanism(EXAMPLE)
     traj = read_trajectory_csv(TRAJECTORY, mech.primary_joint_names)

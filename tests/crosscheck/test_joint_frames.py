@@ -17,7 +17,7 @@ import grmtool
 from grmtool.errors import MechanismError
 from grmtool.interop.convert import dh_to_origin_axis
 from grmtool.model.compile import compile_mechanism
-from grmtool.results import output_arrays
+from grmtool.analysis.results import output_arrays
 from grmtool.schema import parse_spec
 
 from .pin_tree import build_tree, mechanism_files, random_motion
@@ -166,7 +166,7 @@ def test_end_effector_x_must_be_perpendicular_to_its_axis():
 
 
 def test_graph_shows_contact_points_in_the_file_frames():
-    from grmtool.graphview import graph_data
+    from grmtool.view.graphview import graph_data
     path = next(p for p in MECHS if p.stem == "paper-3dof")
     raw = yaml.safe_load(path.read_text())
     new = dh_to_origin_axis(raw)

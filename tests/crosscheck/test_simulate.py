@@ -1,4 +1,4 @@
-"""grmtool.simulate against oracles that share none of its integration code path:
+"""grmtool.dynamics.simulate against oracles that share none of its integration code path:
 
 - analyze(simulate(τ)) returns τ (the two-step inverse dynamics on the written motion);
 - no gravity, no load, no torque: the kinetic energy (Pinocchio's, on the spanning tree)
@@ -15,7 +15,7 @@ from scipy.integrate import solve_ivp
 from scipy.interpolate import PchipInterpolator
 
 import grmtool
-from grmtool.simulate import SPEED_BAND, simulate_torques, simulate_tracking
+from grmtool.dynamics.simulate import SPEED_BAND, simulate_torques, simulate_tracking
 from grmtool.trajectory import quintic
 
 from .pin_tree import MECH_DIR, build_tree, write_yaml

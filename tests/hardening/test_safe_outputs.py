@@ -19,8 +19,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import grmtool.output as output_module
-import grmtool.sink as sink_module
+import grmtool.output.tables as output_module
+import grmtool.output.sink as sink_module
 import grmtool.trajectory.stream as stream_module
 from hardening_helpers import (PAPER, console_script, error_line, leftovers, run, snapshot)
 

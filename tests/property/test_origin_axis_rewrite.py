@@ -9,7 +9,7 @@ from hypothesis import assume, given, strategies as st
 import grmtool
 from grmtool.interop.convert import dh_to_origin_axis
 from grmtool.model.compile import compile_mechanism
-from grmtool.results import output_arrays
+from grmtool.analysis.results import output_arrays
 from grmtool.schema import parse_spec
 
 from .conftest import budget

@@ -1,4 +1,4 @@
-"""Mixtures of motions (grmtool.mixture): duty-cycle files in analyze and report; lives
+"""Mixtures of motions (grmtool.trajectory.mixture): duty-cycle files in analyze and report; lives
 and equivalent loads by Miner's rule over the shares of operating time."""
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 
 from grmtool import load_mechanism
 from grmtool.errors import TrajectoryError
-from grmtool.mixture import mixture_results, read_mixture
+from grmtool.trajectory.mixture import mixture_results, read_mixture
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "cli"))
 from cli_helpers import error_line, ok, run  # noqa: E402

@@ -438,7 +438,7 @@ def test_report_with_trajectory_records_the_fingerprint(tmp_path, rotary):
     out = tmp_path / "out"
     ok("report", mech, traj, "--out", out, "--no-plots")
     fp = json.loads((out / "summary.json").read_text())["fingerprint"]
-    from grmtool.fingerprint import file_fingerprint, mechanism_fingerprint
+    from grmtool.model.fingerprint import file_fingerprint, mechanism_fingerprint
     assert fp["trajectory"] == file_fingerprint(traj)
     from grmtool.schema import load_spec
     assert fp["mechanism"] == mechanism_fingerprint(load_spec(mech)[0])

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 import grmtool
-from grmtool.results import disagreement
+from grmtool.analysis.results import disagreement
 
 MECH = Path(__file__).resolve().parents[2] / "mechanisms" / "planar-2dof-idler.yaml"
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from grmtool import docgen
+from grmtool.schema import docgen
 from grmtool.schema import mechanism_json_schema
 
 FORMATS = Path(__file__).resolve().parents[2] / "docs" / "formats.md"
@@ -15,7 +15,7 @@ def test_generated_key_reference_is_up_to_date():
     _, rest = text.split(docgen.BEGIN, 1)
     section, _ = rest.split(docgen.END, 1)
     assert section.strip() == docgen.reference().strip(), (
-        "docs/formats.md is stale: run `python -m grmtool.docgen --write`")
+        "docs/formats.md is stale: run `python -m grmtool.schema.docgen --write`")
 
 
 def test_json_schema_has_the_sizing_keys():

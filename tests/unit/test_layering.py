@@ -17,15 +17,15 @@ PKG = ROOT / "grmtool"
 
 #: Modules below the schema: they work on the compiled Mechanism and its arrays.
 #: (Above it: schema/, model/compile.py and model/sizing_part.py, which turn the schema
-#: into the model; the CLI, grmtool/__init__.py, docgen.py, interop/, and sweep/spec.py,
+#: into the model; the CLI, grmtool/__init__.py, schema/docgen.py, interop/, and sweep/spec.py,
 #: plan.py, variants.py, run.py, which edit the mechanism file's data before compiling.)
 BELOW = sorted({*(PKG / "dynamics").glob("*.py"), *(PKG / "sizing").glob("*.py"),
                 *(PKG / "view").glob("*.py"), *(PKG / "trajectory").glob("*.py"),
-                PKG / "sweep" / "metrics.py", PKG / "output.py", PKG / "sink.py",
-                PKG / "results.py", *(PKG / "analysis").glob("*.py"), PKG / "simulate.py",
-                PKG / "mixture.py", PKG / "plots.py", PKG / "spectra.py",
-                PKG / "streamstats.py", PKG / "parallel.py", PKG / "fingerprint.py",
-                PKG / "graphview.py", PKG / "model" / "mechanism.py"})
+                PKG / "sweep" / "metrics.py", PKG / "output/tables.py", PKG / "output/sink.py",
+                PKG / "analysis/results.py", *(PKG / "analysis").glob("*.py"), PKG / "dynamics/simulate.py",
+                PKG / "trajectory/mixture.py", PKG / "view/plots.py", PKG / "output/spectra.py",
+                PKG / "output/streamstats.py", PKG / "dynamics/parallel.py", PKG / "model/fingerprint.py",
+                PKG / "view/graphview.py", PKG / "model" / "mechanism.py"})
 
 
 def module_name(path: Path) -> str:
@@ -67,7 +67,7 @@ def imports_in(text: str, package: str) -> set[str]:
 def test_the_list_of_lower_modules_is_not_empty():
     names = {module_name(p) for p in BELOW}
     assert {"grmtool.sizing.report", "grmtool.sizing.config", "grmtool.dynamics.two_step",
-            "grmtool.sweep.metrics", "grmtool.view.scene", "grmtool.output"} <= names
+            "grmtool.sweep.metrics", "grmtool.view.scene", "grmtool.output.tables"} <= names
 
 
 @pytest.mark.parametrize("path", BELOW, ids=lambda p: str(p.relative_to(PKG)))
@@ -99,8 +99,8 @@ def test_importing_the_lower_layers_loads_no_schema():
     neither grmtool.schema nor pydantic."""
     code = ("import sys\n"
             "import grmtool.model.mechanism, grmtool.model.sizing_part, grmtool.dynamics.two_step\n"
-            "import grmtool.sizing.report, grmtool.sizing.config, grmtool.results\n"
-            "import grmtool.output, grmtool.sink\n"
+            "import grmtool.sizing.report, grmtool.sizing.config, grmtool.analysis.results\n"
+            "import grmtool.output.tables, grmtool.output.sink\n"
             "print(sorted(m for m in sys.modules if m.startswith(('grmtool.schema', 'pydantic'))))")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=ROOT, check=True).stdout.strip()

@@ -15,14 +15,7 @@ from pathlib import Path
 PKG_DIR = Path(__file__).resolve().parents[2] / "grmtool"
 
 #: root modules and the layer they belong to (errors: every layer raises its types)
-ROOT_LAYER = {
-    "analysis": "analysis", "results": "analysis", "fingerprint": "model",
-    "sink": "output", "output": "output", "spectra": "output", "streamstats": "output",
-    "plots": "view", "graphview": "view", "docgen": "schema",
-    "parallel": "dynamics", "simulate": "dynamics", "mixture": "trajectory",
-    "simulation_folder": "output",
-    "errors": "errors", "__init__": "grmtool",
-}
+ROOT_LAYER = {"errors": "errors", "__init__": "grmtool"}
 
 #: layer -> the layers it must not import (directly or inside a function)
 FORBIDDEN = {
@@ -33,23 +26,14 @@ FORBIDDEN = {
 #: imported by no other layer
 TOP = {"cli"}
 
-#: Import circles that other work of this round removes (listed by module, both before and
-#: after the move into folders). The lead deletes each entry once its branch is merged.
-#: An edge listed here is left out of the circle search and the layer rules.
-KNOWN = [
-    # analysis <-> parallel: removed by the pipeline branch (issue 13b)
-    ("grmtool.parallel", "grmtool.analysis"),
-    ("grmtool.dynamics.parallel", "grmtool.analysis.api"),
-    # sweep/spec <-> sweep/variants: removed by the model branch (issue 13c)
-    ("grmtool.sweep.variants", "grmtool.sweep.spec"),
-]
+#: Import circles allowed (none: a new one fails the test).
+KNOWN: list[tuple[str, str]] = []
 
-#: Imports against the layers that are not removed yet (module, imported module), by name
-#: before and after the move. The lead decides each one's fix and deletes it here.
+#: Imports against the layers that are allowed, each with its reason (module, imported).
 KNOWN_LAYER = [
-    # the pint registry's cache folder is the kernel cache's (dynamics/kernelcache.py
-    # cache_dir, through dynamics/generated.py): the cache folder's setting wants a
-    # module below the schema (kernel branch, issue 13a, owns kernelcache.py)
+    # the pint registry keeps its parsed definitions in the tool's cache folder, which the
+    # kernel cache owns (dynamics/kernelcache.py cache_dir, through dynamics/generated.py);
+    # a function-level import, only when a file writes a unit
     ("grmtool.schema.units", "grmtool.dynamics.generated"),
 ]
 

@@ -1,4 +1,4 @@
-"""Threads over samples (grmtool.parallel): the same numbers, bit for bit, for any count."""
+"""Threads over samples (grmtool.dynamics.parallel): the same numbers, bit for bit, for any count."""
 from __future__ import annotations
 
 import numpy as np
@@ -7,8 +7,8 @@ import pytest
 from grmtool import load_mechanism
 from grmtool.analysis import inverse_dynamics
 from grmtool.analysis.engine import run_compiled_threads
-from grmtool.parallel import set_threads, split, threads
-from grmtool.results import output_arrays
+from grmtool.dynamics.parallel import set_threads, split, threads
+from grmtool.analysis.results import output_arrays
 
 from pathlib import Path
 
@@ -81,14 +81,14 @@ def test_threads_setting(monkeypatch):
 
 @pytest.mark.slow
 def test_streamed_with_reused_buffers_equals_one_call(tmp_path):
-    """analyze_file reuses its output buffers from chunk to chunk (grmtool.parallel
+    """analyze_file reuses its output buffers from chunk to chunk (grmtool.dynamics.parallel
     .BufferRing) while the spectra thread still bins earlier chunks: the tables, summary
     and spectra equal those of one in-memory call, written at once."""
     import json
     from grmtool.analysis import analyze_file
-    from grmtool.sink import write_analysis_files
-    from grmtool.sink import AnalysisSink, TableOptions
-    from grmtool.spectra import SpectraCollector
+    from grmtool.output.sink import write_analysis_files
+    from grmtool.output.sink import AnalysisSink, TableOptions
+    from grmtool.output.spectra import SpectraCollector
     from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
     from grmtool.trajectory.motion import write_trajectory
     mech = load_mechanism(MECH_DIR / "paper-3dof.yaml")
@@ -135,7 +135,7 @@ def test_cli_threads_last_only_for_the_command(tmp_path):
     caller (a notebook, a test) keeps its own setting after it."""
     from typer.testing import CliRunner
     from grmtool.cli.app import app
-    from grmtool.parallel import _state
+    from grmtool.dynamics.parallel import _state
     set_threads(None)
     traj = MECH_DIR / "spur-1dof-swing.csv"
     r = CliRunner().invoke(app, ["analyze", str(MECH_DIR / "spur-1dof.yaml"), str(traj),

@@ -16,7 +16,7 @@ from grmtool import load_mechanism
 from grmtool.analysis import analyze, analyze_file, inverse_dynamics
 from grmtool.analysis.pipeline import Collector, array_chunks, buffer_ring, drive, file_chunks
 from grmtool.errors import TrajectoryError
-from grmtool.results import output_arrays
+from grmtool.analysis.results import output_arrays
 from grmtool.trajectory import read_trajectory_csv, write_trajectory_csv
 from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
 from grmtool.trajectory.stream import iter_trajectory, read_trajectory
@@ -196,9 +196,9 @@ def test_summary_json_is_written_once_with_the_profile(tmp_path, mech, monkeypat
 
 
 def test_layers_import_one_way():
-    """grmtool.parallel imports nothing of the analysis (no analysis <-> parallel circle),
+    """grmtool.dynamics.parallel imports nothing of the analysis (no analysis <-> parallel circle),
     and the analysis package imports no numba until a compiled engine runs."""
-    code = ("import sys, grmtool.parallel; assert 'grmtool.analysis' not in sys.modules;"
+    code = ("import sys, grmtool.dynamics.parallel; assert 'grmtool.analysis' not in sys.modules;"
             " import grmtool.analysis; assert 'numba' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True)
 
@@ -250,12 +250,12 @@ def _imports(path: Path, package: str) -> set[str]:
 
 
 def test_no_import_circle_in_the_pipeline_layers():
-    """The analysis package, the trajectory readers and grmtool.parallel import one way
+    """The analysis package, the trajectory readers and grmtool.dynamics.parallel import one way
     (at module level or inside functions): each module's imports among them reach no
     module that imports it back."""
     root = Path(__file__).resolve().parents[2]
     files = [*(root / "grmtool" / "analysis").glob("*.py"),
-             *(root / "grmtool" / "trajectory").glob("*.py"), root / "grmtool" / "parallel.py"]
+             *(root / "grmtool" / "trajectory").glob("*.py"), root / "grmtool" / "dynamics/parallel.py"]
     names = {}
     for f in files:
         parts = list(f.relative_to(root).with_suffix("").parts)
@@ -270,4 +270,4 @@ def test_no_import_circle_in_the_pipeline_layers():
         return any(n == b or (n not in seen and reaches(n, b, seen + (n,))) for n in graph[a])
     circles = sorted((a, b) for a in graph for b in graph[a] if reaches(b, a))
     assert not circles, circles
-    assert graph["grmtool.parallel"].isdisjoint(m for m in names if m.startswith("grmtool.analysis"))
+    assert graph["grmtool.dynamics.parallel"].isdisjoint(m for m in names if m.startswith("grmtool.analysis"))

@@ -1,4 +1,4 @@
-"""Load spectra (grmtool.spectra): rainflow against ASTM E1049-85's worked example and
+"""Load spectra (grmtool.output.spectra): rainflow against ASTM E1049-85's worked example and
 streamed over chunks; the load duration distribution streamed exactly; the report's
 equivalent loads from the same spectra."""
 from __future__ import annotations
@@ -11,9 +11,10 @@ import pytest
 
 from grmtool import load_mechanism
 from grmtool.analysis import inverse_dynamics
-from grmtool.results import take
+from grmtool.analysis.results import take
 from grmtool.sizing import loads as ld
-from grmtool.spectra import Rainflow, SpectraCollector, _Ldd, rainflow_cycles, turning_points
+from grmtool.output.spectra import (Rainflow, SpectraCollector, _Ldd, rainflow_cycles,
+                                    turning_points)
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -106,7 +107,7 @@ def test_report_equivalent_loads_from_the_spectra():
 
 
 def test_column_and_block_peaks_agree():
-    from grmtool.streamstats import block_peaks, column_peaks
+    from grmtool.output.streamstats import block_peaks, column_peaks
     rng = np.random.default_rng(9)
     block = rng.normal(size=(5, 1001))
     block[2, 10] = block[2, 20] = 9.0           # a tie: the first, as numpy.argmax
@@ -126,8 +127,8 @@ def test_compiled_ldd_pass_is_the_numpy_paths_to_the_bit(cuts):
     As in the collector, chunks under COMPILED_MIN_SAMPLES take _Ldd.add on both sides
     (numpy's power there is not the C library's pow that the compiled passes call)."""
     pytest.importorskip("numba")
-    from grmtool.spectra import unit_combination
-    from grmtool.streamstats import COMPILED_MIN_SAMPLES
+    from grmtool.output.spectra import unit_combination
+    from grmtool.output.streamstats import COMPILED_MIN_SAMPLES
     rng = np.random.default_rng(11)
     N = 200_000
     t = np.cumsum(rng.uniform(0.5e-3, 1.5e-3, N))
@@ -169,8 +170,8 @@ def test_collector_compiled_and_numpy_chunks_agree(monkeypatch, tmp_path):
     products (``fused = False``), bit for bit; a gear whose rotation is no ±1 combination
     of joints takes the matrix-vector product path."""
     pytest.importorskip("numba")
-    import grmtool.spectra as sp
-    import grmtool.streamstats as ss
+    import grmtool.output.spectra as sp
+    import grmtool.output.streamstats as ss
     from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
     mech = load_mechanism(ROOT / "mechanisms" / "paper-3dof.yaml")
     tr = duty_cycle([0, 0, 0], [Move([1.5, 0.6, -0.8], 0.8), Dwell(0.2), Move([-0.5, 0.2, 0.3], 0.6)],

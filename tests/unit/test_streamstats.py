@@ -1,4 +1,4 @@
-"""The compiled peaks pass of the streamed summary (grmtool.streamstats.peaks_of) gives
+"""The compiled peaks pass of the streamed summary (grmtool.output.streamstats.peaks_of) gives
 numpy's numbers to the bit: the first index of the largest |value|, that |value|, Σ value²
 in numpy's pairwise order, and the C library's hypot for bearing magnitudes."""
 from __future__ import annotations
@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from grmtool import streamstats as ss
+from grmtool.output import streamstats as ss
 
 pytest.importorskip("numba")
 
@@ -76,7 +76,7 @@ def test_compiled_hypot_is_the_c_librarys_to_the_bit():
     """The compiled hypot (glibc's algorithm) against np.hypot (the C library's): every
     branch (hypot_sample) and another random draw, bit for bit, NaN where NaN; on a C
     library it does not reproduce, hypot_port_ok is False and the C library's is used."""
-    from grmtool.streamkernels import _hypot_row
+    from grmtool.output.streamkernels import _hypot_row
     if not ss.hypot_port_ok():
         pytest.skip("this C library's hypot is not glibc's algorithm: the C library's is used")
     for seed in (20, 21):

@@ -10,8 +10,8 @@ import pytest
 
 import grmtool
 from grmtool.analysis import inverse_dynamics
-from grmtool.graphview import graph_data
-from grmtool.plots import analysis_plots, plot_canonical_graph, plot_panels
+from grmtool.view.graphview import graph_data
+from grmtool.view.plots import analysis_plots, plot_canonical_graph, plot_panels
 from grmtool.sweep.plot import axis_label, expression_unit
 
 ROOT = Path(__file__).resolve().parents[2]

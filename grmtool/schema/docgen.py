@@ -1,6 +1,6 @@
 """Generate the mechanism-file key reference of docs/formats.md from the pydantic schema.
 
-``python -m grmtool.docgen`` prints it; ``python -m grmtool.docgen --write`` updates the
+``python -m grmtool.schema.docgen`` prints it; ``python -m grmtool.schema.docgen --write`` updates the
 section between the markers in docs/formats.md (a test checks it is up to date).
 """
 from __future__ import annotations
@@ -11,8 +11,8 @@ from pathlib import Path
 
 from pydantic import BaseModel
 
-from .schema.mechanism import MechanismSpec
-from .schema.units import DIMENSIONS, Dimension, dimension_of
+from .mechanism import MechanismSpec
+from .units import DIMENSIONS, Dimension, dimension_of
 
 BEGIN = "<!-- BEGIN GENERATED: mechanism keys -->"
 END = "<!-- END GENERATED: mechanism keys -->"
@@ -94,6 +94,6 @@ def update(path: Path) -> bool:
 
 if __name__ == "__main__":
     if "--write" in sys.argv:
-        update(Path(__file__).resolve().parent.parent / "docs" / "formats.md")
+        update(Path(__file__).resolve().parent.parent.parent / "docs" / "formats.md")
     else:
         print(reference())

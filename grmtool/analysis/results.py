@@ -1,5 +1,5 @@
 """The Results of an analysis: named arrays with units and frames (the writers are in
-output.py and sink.py)."""
+output/tables.py and output/sink.py)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
@@ -7,7 +7,7 @@ from typing import Iterator
 
 import numpy as np
 
-from .model.mechanism import Mechanism
+from ..model.mechanism import Mechanism
 
 
 class Named:

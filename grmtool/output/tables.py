@@ -11,8 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import OutputError
-from .results import Results
+from ..errors import OutputError
+from ..analysis.results import Results
 
 MARKER = "summary.json"
 
@@ -72,7 +72,7 @@ def reducer_columns(r: Results) -> dict[str, np.ndarray]:
     mechanism has no reducers (then no reducers.csv is written)."""
     if r.reducer_torque is None or not r.reducer_torque.names:
         return {}
-    from .dynamics.reducers import REDUCER_FIELDS, reducer_table
+    from ..dynamics.reducers import REDUCER_FIELDS, reducer_table
     rate = r.joint_rate if r.joint_rate is not None else np.full(
         (r.samples, r.mechanism.n_joints), np.nan)
     table = reducer_table(r.mechanism, r.reducer_torque.array, rate)
@@ -270,10 +270,10 @@ def _read_table(path: Path, columns: list[str]) -> tuple[np.ndarray, dict[str, n
 
 def read_analysis(folder: Path, mech) -> Results:
     """Read an analysis folder written by ``grmtool analyze`` (CSV or Parquet tables) back
-    into :class:`~grmtool.results.Results` for ``mech`` (the mechanism it was computed
+    into :class:`~grmtool.analysis.results.Results` for ``mech`` (the mechanism it was computed
     for; CSV holds 10 significant digits). Raises :class:`OutputError` naming the file and
     column when the folder does not fit the mechanism."""
-    from .results import Named
+    from ..analysis.results import Named
     folder = Path(folder)
     if not folder.is_dir():
         raise OutputError("is not a folder; --results takes a folder written by grmtool"
@@ -342,7 +342,7 @@ def read_analysis(folder: Path, mech) -> Results:
 
 def _read_reducers(folder: Path, mech, t: np.ndarray):
     """The reducers' output torques from reducers.csv (None without reducers)."""
-    from .results import Named
+    from ..analysis.results import Named
     names = mech.reducers.names
     if not names:
         return None

@@ -1,5 +1,5 @@
 """Compiled one-pass reductions for the streamed summary and the load spectra (numba,
-``nogil=True``, machine code cached: :mod:`grmtool.streamkernels`, imported only for
+``nogil=True``, machine code cached: :mod:`grmtool.output.streamkernels`, imported only for
 chunks of ``COMPILED_MIN_SAMPLES`` / ``FUSED_MIN_SAMPLES`` or more, so that a short run
 imports no numba; numpy fallbacks give the same quantities when numba is missing).
 
@@ -10,8 +10,8 @@ imports no numba; numpy fallbacks give the same quantities when numba is missing
 - :func:`peaks_of`: the same, with the bearing magnitudes √(x² + y²), in one compiled
   pass per column (numpy's numbers to the bit; the C library's hypot, by a port of
   glibc's algorithm where :func:`hypot_port_ok`).
-- :func:`deposit`: the bin sums of :class:`grmtool.spectra._Ldd` in one pass (the
-  spectra's whole per-part pass is :func:`grmtool.streamkernels._ldd_chunk`).
+- :func:`deposit`: the bin sums of :class:`grmtool.output.spectra._Ldd` in one pass (the
+  spectra's whole per-part pass is :func:`grmtool.output.streamkernels._ldd_chunk`).
 """
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ _COMPILED: dict = {}
 
 
 def _deposit_kernel():
-    """The compiled bin pass (numba, ``nogil=True``; :mod:`grmtool.streamkernels`),
+    """The compiled bin pass (numba, ``nogil=True``; :mod:`grmtool.output.streamkernels`),
     imported on first use."""
     fn = _COMPILED.get("deposit")
     if fn is None:
@@ -119,7 +119,7 @@ def hypot_sample(n: int = 200_000, seed: int = 20) -> tuple[np.ndarray, np.ndarr
 
 
 def hypot_port_ok() -> bool:
-    """Whether the compiled hypot (glibc's algorithm, :mod:`grmtool.streamkernels`) gives
+    """Whether the compiled hypot (glibc's algorithm, :mod:`grmtool.output.streamkernels`) gives
     this process's C library ``hypot`` (``np.hypot``) to the bit on :func:`hypot_sample`;
     checked once per process. If not (another C library), the C library's own is called."""
     ok = _COMPILED.get("hypot_ok")
@@ -193,7 +193,7 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
         bad = np.zeros(len(t), np.bool_)
         kernel = _fused_kernel()
         port = hypot_port_ok()
-        from .parallel import _pool, split, threads
+        from ..dynamics.parallel import _pool, split, threads
         n = max(1, min(n_threads or threads(), len(t)))
         # the threads' shares balanced by cost (a hypot column ~ 4 plain ones)
         cost = np.where(t[:, 0] == HYPOT, 4.0, 1.0)

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import GrmError, TrajectoryError
+from ..errors import GrmError, TrajectoryError
 
 _NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{0,63}$")
 SHARE_TOLERANCE = 1e-6
@@ -124,9 +124,9 @@ def analyze_mixture(mech, path, out, *, force: bool = False, plots: bool = True,
                     out_format: str | None = None, method="two-step", tables=None,
                     spectra: bool = True, progress=None) -> dict:
     """One analysis folder per motion in ``out`` and the mixture's summary.json."""
-    from .analysis import analyze_file
-    from .output import MARKER, staged_folder
-    from .trajectory.stream import trajectory_format
+    from ..analysis import analyze_file
+    from ..output.tables import MARKER, staged_folder
+    from .stream import trajectory_format
     motions = read_mixture(path)
     per = {}
     done = [0]
@@ -189,7 +189,7 @@ def mixture_results(mech, motions: list[Motion], analyse):
     """The equivalent duty cycle of the mixture (see the module docstring) from
     ``analyse(motion) -> Results`` of each motion; returns (Results, per-motion info)."""
     from dataclasses import replace
-    from .results import concatenate
+    from ..analysis.results import concatenate
     parts = [analyse(m) for m in motions]
     durations = np.array([float(r.t[-1] - r.t[0]) if r.samples > 1 else 0.0 for r in parts])
     if np.any(durations <= 0):

@@ -15,7 +15,7 @@ import hashlib
 import json
 from pathlib import Path
 
-from .errors import OutputError
+from ..errors import OutputError
 
 #: Free text that changes no result.
 IGNORED_KEYS = ("description",)
@@ -79,7 +79,7 @@ def file_fingerprint(path: Path) -> str:
 def analysis_fingerprint(mechanism: str, trajectory: Path) -> dict:
     """The ``fingerprint`` entry of summary.json for an analysis of ``trajectory`` with the
     mechanism whose :func:`mechanism_fingerprint` is ``mechanism`` (``Mechanism.fingerprint``)."""
-    from . import __version__
+    from .. import __version__
     try:
         content = file_fingerprint(trajectory)
     except OSError:                 # the trajectory reader says what is wrong, next
@@ -96,7 +96,7 @@ def check_fresh(folder: Path, summary: dict, mechanism: str, mechanism_file: str
     or whose trajectory file, differs from the current ones; return the warnings of what
     cannot be checked (a folder without fingerprint, a trajectory file that is gone, an
     other grmtool version)."""
-    from . import __version__
+    from .. import __version__
     summary_file = str(Path(folder) / "summary.json")
     fp = summary.get("fingerprint")
     if not isinstance(fp, dict):

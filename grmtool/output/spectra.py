@@ -39,7 +39,7 @@ import math
 
 import numpy as np
 
-from .sizing.loads import TWO_PI
+from ..sizing.loads import TWO_PI
 
 LOAD_BINS = 32
 SPEED_BINS = 16
@@ -388,7 +388,7 @@ class SpectraCollector:
 
     def add(self, r, bearing: dict | None = None) -> None:
         """One chunk of Results; ``bearing``: its bearing columns if already computed
-        (``<joint>.radial``, ``.axial``, ``.tilt``, as :func:`grmtool.output.bearing_columns`)."""
+        (``<joint>.radial``, ``.axial``, ``.tilt``, as :func:`grmtool.output.tables.bearing_columns`)."""
         if r.joint_angle is None or r.samples == 0:
             return
         gs = self.mech.gears
@@ -403,7 +403,7 @@ class SpectraCollector:
             self.gears[name].add(r.t, f, qd @ gs.rotation_j[u], q @ gs.rotation_j[u])
             self.rain[name].add(f)
         if bearing is None:
-            from .output import bearing_columns
+            from .tables import bearing_columns
             bearing = bearing_columns(r)
         for j, name in enumerate(self.mech.joint_names):
             self.bearings[name].add(r.t, bearing[f"{name}.radial"], qd[:, j], q[:, j],
@@ -422,7 +422,7 @@ class SpectraCollector:
                 self.gears[name].add_columns(r.t, f, qd, q, combo)
             self.rain[name].add(f)
         if bearing is None:
-            from .output import bearing_columns
+            from .tables import bearing_columns
             bearing = bearing_columns(r)
         for j, name in enumerate(self.mech.joint_names):
             self.bearings[name].add_columns(r.t, bearing[f"{name}.radial"], qd, q, (j, 1.0, -1, 0.0),

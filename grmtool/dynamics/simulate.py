@@ -31,15 +31,15 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .dynamics.fast import HAVE_NUMBA
-from .dynamics.mass_matrix import bias_forces, mass_matrix
+from .fast import HAVE_NUMBA
+from .mass_matrix import bias_forces, mass_matrix
 
 # the integrator evaluates one state thousands of times: the compiled M and h pay back
 # their one compile per machine (the numpy reference when numba is absent)
 STATE_ENGINE = "compiled" if HAVE_NUMBA else "numpy"
-from .errors import TrajectoryError
-from .model.mechanism import Mechanism
-from .trajectory import Trajectory, trajectory_from_arrays
+from ..errors import TrajectoryError
+from ..model.mechanism import Mechanism
+from ..trajectory import Trajectory, trajectory_from_arrays
 
 DEFAULT_METHOD = "RK45"
 DEFAULT_RTOL = 1e-8

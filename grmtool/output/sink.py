@@ -1,7 +1,7 @@
 """Streaming an analysis folder: results arrive chunk by chunk (bounded memory) and go
 straight to the tables; the summary is reduced on the way and the plots are drawn from a
 thinned copy. The folder is staged beside the target and moved into place only when
-complete (:func:`grmtool.output.staged_folder`).
+complete (:func:`grmtool.output.tables.staged_folder`).
 
 Tables are CSV (``%.10g``) or Parquet (float64, one row group per chunk; needs pyarrow).
 
@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import OutputError
-from .output import (BEARING_FIELDS, MARKER, actuator_columns, bearing_columns, check_columns,
+from ..errors import OutputError
+from .tables import (BEARING_FIELDS, MARKER, actuator_columns, bearing_columns, check_columns,
                      gear_columns, joint_columns, reducer_columns, staged_folder)
-from .results import Results, concatenate
+from ..analysis.results import Results, concatenate
 
 TABLES = {
     "actuators": actuator_columns,
@@ -102,7 +102,7 @@ class _Peaks:
 
     def add_specs(self, t: np.ndarray, names: list[str], specs: list,
                   hypot_out: np.ndarray | None = None) -> dict:
-        """As :meth:`add` for :func:`grmtool.streamstats.peaks_of` specs (a column, or
+        """As :meth:`add` for :func:`grmtool.output.streamstats.peaks_of` specs (a column, or
         the √(x² + y²) of two); returns the √ columns ({spec index: array})."""
         if len(t) == 0:
             return {}
@@ -122,7 +122,7 @@ class _Peaks:
 
 
 def _peak_specs(table: str, r: Results) -> tuple[list[str], list]:
-    """The columns of a summary table as :func:`grmtool.streamstats.peaks_of` specs, in
+    """The columns of a summary table as :func:`grmtool.output.streamstats.peaks_of` specs, in
     the order of its table builder; a bearing's radial force and tilt are the hypot of
     two columns (not built here), its axial force |fz| has the peak and Σ² of fz."""
     if table != "bearings":
@@ -155,7 +155,7 @@ class _Thinned:
         self.kept = 0
 
     def add(self, r: Results) -> None:
-        from .results import take
+        from ..analysis.results import take
         # a long chunk: thin what is kept so far first, so as not to copy all of this one
         while r.samples > 2 * self.points * self.stride:
             if self.parts:
@@ -218,7 +218,7 @@ class AnalysisSink:
         self._timings: dict[str, float] = {}
         self.summary: dict | None = None
         self.tables = tables or TableOptions()
-        self.spectra = spectra          # a grmtool.spectra.SpectraCollector, or None
+        self.spectra = spectra          # a grmtool.output.spectra.SpectraCollector, or None
         self._spectra_pool = None
         self._spectra_jobs: list = []
         self._hypot_ring: list[np.ndarray] = []
@@ -348,7 +348,7 @@ class AnalysisSink:
         if self.plots:
             self._thin.add(r)
         if r.friction is not None:
-            from .dynamics.friction import energy_sums
+            from ..dynamics.friction import energy_sums
             self._friction = energy_sums(r, self._friction)
         if self.spectra is not None:
             self._spectra_add(r, bearing_cols)
@@ -368,7 +368,7 @@ class AnalysisSink:
     def _spectra_add(self, r: Results, bearing_cols) -> None:
         """The spectra of a chunk, in a background thread when there are threads to spare
         (in order: one worker; its numpy and compiled parts release the GIL)."""
-        from .parallel import threads
+        from ..dynamics.parallel import threads
         if threads() < 2:
             self.spectra.add(r, bearing_cols)
             return
@@ -420,7 +420,7 @@ class AnalysisSink:
             out["residuals"]["sign_inconsistent_samples"] = self._res["inconsistent"]
         out["tables"] = self.tables.record()
         if self._friction is not None:
-            from .dynamics.friction import friction_summary
+            from ..dynamics.friction import friction_summary
             out["friction"] = friction_summary(r.mechanism, self._friction)
         if self.spectra is not None:
             out["spectra"] = self.spectra.write(self.folder)
@@ -430,12 +430,12 @@ class AnalysisSink:
             out["warnings"] = list(out.get("warnings", [])) + [
                 out["friction"]["fixed_point"]["warning"]]
         if self.plots:
-            from .plots import analysis_plots
+            from ..view.plots import analysis_plots
             thinned = self._thin.result()
             out["plots"] = analysis_plots(thinned, self.folder)
             if self._thin.stride > 1:
                 out["plot_stride"] = self._thin.stride
-            from .view.reports import write_analysis_html
+            from ..view.reports import write_analysis_html
             out["pages"] = [write_analysis_html(thinned, out, self.folder)]
         for w in self._writers.values():
             w.close()
@@ -450,7 +450,7 @@ class AnalysisSink:
 def write_analysis_files(r: Results, folder: Path, *, plots: bool = True,
                          extra_summary: dict | None = None) -> None:
     """The files of an analysis folder, written into an existing (already staged)
-    ``folder``. (Here, not in output.py, so that output.py does not import this module
+    ``folder``. (Here, not in output/tables.py, so that output/tables.py does not import this module
     back: sink -> output, one way.)"""
     with AnalysisSink(Path(folder), plots=plots, stage=False) as sink:
         sink.add(r)

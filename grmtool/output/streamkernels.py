@@ -1,4 +1,4 @@
-"""The compiled kernels of :mod:`grmtool.streamstats` (numba, ``cache=True``,
+"""The compiled kernels of :mod:`grmtool.output.streamstats` (numba, ``cache=True``,
 ``nogil=True``). Imported only when a chunk is long enough for them, so that a short run
 imports no numba. Module-level functions (not closures), so that numba's cache finds them
 again in the next process: a jitted closure that calls other jitted closures is compiled
@@ -114,7 +114,7 @@ def _pairwise(y, n, buf, st, acc):
 # 2^-54 |x|. Written with the same IEEE operations in the same order (no FMA: numba does
 # not contract without fastmath), so it gives the C library's bits wherever it applies;
 # the other inputs (NaN, infinities, |x| > 2^511, both tiny) go to the C library itself.
-# Used only after :func:`grmtool.streamstats.hypot_port_ok` has checked it against this
+# Used only after :func:`grmtool.output.streamstats.hypot_port_ok` has checked it against this
 # process's C library.
 _LARGE = 2.0 ** 511
 _TINY = 2.0 ** -511
@@ -242,7 +242,7 @@ def _ldd_top(load, QD, j1, c1, j2, c2):
 @njit(cache=True, nogil=True)
 def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl, ns,
                exps, mlim, has_prev, wt0, wq0, out, last):
-    """One chunk of :meth:`grmtool.spectra._Ldd.add` in one pass: bins, flanks, the
+    """One chunk of :meth:`grmtool.output.spectra._Ldd.add` in one pass: bins, flanks, the
     trapezoidal time and revolution weights and the bin sums, each value computed by the
     same operations in the same order as the numpy path (so the same bits). ``wt0``,
     ``wq0``: added to the first sample's weights when ``has_prev`` (the interval from the

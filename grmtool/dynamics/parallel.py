@@ -23,7 +23,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
-from .errors import GrmError
+from ..errors import GrmError
 
 MIN_PART = 20_000
 _state: dict = {"threads": None, "pool": None, "pool_size": 0}
@@ -94,7 +94,7 @@ class BufferRing:
         self.next = 0
 
     def get(self, mech, N: int) -> dict:
-        from .dynamics import generated
+        from . import generated
         if len(self.buffers) < self.size:
             self.buffers.append(generated.new_outputs(mech, N))
             return self.buffers[-1]

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .model.mechanism import Mechanism
+from ..model.mechanism import Mechanism
 
 
 

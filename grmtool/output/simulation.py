@@ -1,7 +1,7 @@
 """The folder of ``grmtool simulate``: DIR/trajectory.csv, DIR/motors.csv,
-DIR/commanded.csv (tracking) and DIR/summary.json of a :class:`~grmtool.simulate.Simulation`
+DIR/commanded.csv (tracking) and DIR/summary.json of a :class:`~grmtool.dynamics.simulate.Simulation`
 (its limits cut or exceeded, as time intervals), staged and moved into place whole. The
-motion itself is computed by :mod:`grmtool.simulate` (the dynamics layer, which writes
+motion itself is computed by :mod:`grmtool.dynamics.simulate` (the dynamics layer, which writes
 nothing).
 """
 from __future__ import annotations
@@ -11,9 +11,9 @@ from pathlib import Path
 
 import numpy as np
 
-from .model.mechanism import Mechanism
-from .output import staged_folder
-from .trajectory import write_trajectory_csv
+from ..model.mechanism import Mechanism
+from .tables import staged_folder
+from ..trajectory import write_trajectory_csv
 
 
 def write_torque_csv(path, t: np.ndarray, torque: np.ndarray, actuator_names) -> None:
@@ -37,7 +37,7 @@ def _intervals(t: np.ndarray, flags: np.ndarray) -> list[list[float]]:
 
 def summary(mech: Mechanism, sim) -> dict:
     """The summary.json content of a simulation folder."""
-    from . import __version__
+    from .. import __version__
     t = sim.trajectory.t
     out = {"grmtool": __version__, "command": "simulate", **sim.info,
            "samples": int(t.shape[0]), "duration": float(t[-1] - t[0])}
