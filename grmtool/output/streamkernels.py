@@ -242,7 +242,7 @@ def _ldd_top(load, QD, j1, c1, j2, c2):
 @njit(cache=True, nogil=True)
 def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl, ns,
                exps, mlim, has_prev, wt0, wq0, out, last):
-    """One chunk of :meth:`grmtool.output.spectra._Ldd.add` in one pass: bins, flanks, the
+    """One chunk of :meth:`grmtool.output.ldd._Ldd.add` in one pass: bins, flanks, the
     trapezoidal time and revolution weights and the bin sums, each value computed by the
     same operations in the same order as the numpy path (so the same bits). ``wt0``,
     ``wq0``: added to the first sample's weights when ``has_prev`` (the interval from the

@@ -10,7 +10,7 @@ imports no numba; numpy fallbacks give the same quantities when numba is missing
 - :func:`peaks_of`: the same, with the bearing magnitudes √(x² + y²), in one compiled
   pass per column (numpy's numbers to the bit; the C library's hypot, by a port of
   glibc's algorithm where :func:`hypot_port_ok`).
-- :func:`deposit`: the bin sums of :class:`grmtool.output.spectra._Ldd` in one pass (the
+- :func:`deposit`: the bin sums of :class:`grmtool.output.ldd._Ldd` in one pass (the
   spectra's whole per-part pass is :func:`grmtool.output.streamkernels._ldd_chunk`).
 """
 from __future__ import annotations

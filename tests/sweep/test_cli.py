@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from grmtool.sweep import run as run_module
+from grmtool.sweep import dask_run as dask_run_module
 from grmtool.sweep import table as table_module
 from grmtool.sweep.table import read_table
 
@@ -139,7 +139,7 @@ def test_command_line_errors(sweep_file, tmp_path):
 
 def test_unreachable_scheduler(sweep_file, tmp_path, monkeypatch):
     pytest.importorskip("distributed")
-    monkeypatch.setattr(run_module, "CONNECT_TIMEOUT", "0.5s")
+    monkeypatch.setattr(dask_run_module, "CONNECT_TIMEOUT", "0.5s")
     line = error_line(run("sweep", sweep_file, "--out", tmp_path / "out", "--scheduler",
                           "tcp://127.0.0.1:9"))
     assert line.startswith("error: cannot reach the Dask scheduler at tcp://127.0.0.1:9")

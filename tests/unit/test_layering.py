@@ -18,12 +18,13 @@ PKG = ROOT / "grmtool"
 #: Modules below the schema: they work on the compiled Mechanism and its arrays.
 #: (Above it: schema/, model/compile.py and model/sizing_part.py, which turn the schema
 #: into the model; the CLI, grmtool/__init__.py, schema/docgen.py, interop/, and sweep/spec.py,
-#: plan.py, variants.py, run.py, which edit the mechanism file's data before compiling.)
+#: plan.py, variants.py, evaluate.py, no_friction.py, which edit the mechanism file's data before compiling.)
 BELOW = sorted({*(PKG / "dynamics").glob("*.py"), *(PKG / "sizing").glob("*.py"),
                 *(PKG / "view").glob("*.py"), *(PKG / "trajectory").glob("*.py"),
                 PKG / "sweep" / "metrics.py", PKG / "output/tables.py", PKG / "output/sink.py",
                 PKG / "analysis/results.py", *(PKG / "analysis").glob("*.py"), PKG / "dynamics/simulate.py",
                 PKG / "trajectory/mixture.py", PKG / "view/plots.py", PKG / "output/spectra.py",
+                PKG / "output/ldd.py", PKG / "output/rainflow.py",
                 PKG / "output/streamstats.py", PKG / "dynamics/parallel.py", PKG / "model/fingerprint.py",
                 PKG / "view/graphview.py", PKG / "model" / "mechanism.py"})
 
