@@ -203,7 +203,7 @@ def test_report_status_column_is_never_cut_on_a_narrow_terminal():
     table = {"key": "motors", "title": "motors (value / limit)", "notes": [], "rows": rows,
              "columns": ["actuator", "peak torque [N m]", "RMS torque [N m]",
                          "peak speed [rad/s]", "peak speed [rpm]", "peak power [W]", "status"]}
-    import grmtool.sizing.report as rep
+    import grmtool.sizing.report_text as rep
     real = rep.tables
     try:
         rep.tables = lambda d: [table]
