@@ -119,6 +119,7 @@ def test_column_and_block_peaks_agree():
     np.testing.assert_allclose(s1, np.einsum("ij,ij->i", block, block), rtol=1e-13)
 
 
+@pytest.mark.slow                     # compiles the reductions (numba)
 @pytest.mark.parametrize("cuts", [[60_000, 130_000], [7, 50_007, 100_100, 149_000]])
 def test_compiled_ldd_pass_is_the_numpy_paths_to_the_bit(cuts):
     """_Ldd.add_columns (one compiled pass; speed and angle as ±1 combinations of joint
@@ -164,6 +165,7 @@ def test_compiled_ldd_pass_is_the_numpy_paths_to_the_bit(cuts):
     assert unit_combination(np.zeros(4)) is None
 
 
+@pytest.mark.slow                     # compiles the reductions (numba)
 def test_collector_compiled_and_numpy_chunks_agree(monkeypatch, tmp_path):
     """A collector fed long chunks by the compiled passes holds every bin sum, and writes
     the spectrum files and summary, of one fed the same chunks by _Ldd.add on numpy's

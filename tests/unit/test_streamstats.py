@@ -17,6 +17,7 @@ def _numpy(specs):
     return k, np.array([abs(float(y[i])) for y, i in zip(cols, k)]), sumsq, cols
 
 
+@pytest.mark.slow                     # compiles the reductions (numba)
 @pytest.mark.parametrize("N", [ss.FUSED_MIN_SAMPLES, 50_001, 65_536, 200_003])
 @pytest.mark.parametrize("threads", [1, 2])
 def test_fused_peaks_are_numpys_to_the_bit(N, threads):
