@@ -20,9 +20,14 @@ def _user_errors(fn):
 
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
+        import warnings
         from ..errors import GrmError
         try:
-            return fn(*args, **kwargs)
+            with warnings.catch_warnings():
+                # the summary's warning says it, once, on stderr and in summary.json
+                warnings.filterwarnings("ignore", message="friction: the .*fixed point did not"
+                                        " converge", category=RuntimeWarning)
+                return fn(*args, **kwargs)
         except GrmError as exc:
             if _state["debug"]:
                 raise

@@ -217,6 +217,7 @@ def test_self_locking_is_reported(tmp_path):
                delimiter=",", header="t,shoulder,shoulder_d,shoulder_dd", comments="")
     r = ok("analyze", path, traj, "--out", tmp_path / "out", "--no-plots", "--no-spectra")
     assert "self-locking" in r.stderr
+    assert "RuntimeWarning" not in r.stderr and r.stderr.count("did not converge") <= 1
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert "warning" in s["friction"]["fixed_point"]
     assert any("self-locking" in w for w in s["warnings"])
