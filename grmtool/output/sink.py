@@ -11,6 +11,10 @@ Long runs (:class:`TableOptions`): ``tables`` names the tables written (default 
 the ``t`` column stays float64), ``summary_only`` writes no table. The summary (peaks,
 RMS), the load spectra and the plots always see every sample at full precision; the
 summary records what was written under ``"tables"``.
+
+Its parts: :mod:`grmtool.output.tableoptions` (which tables), :mod:`grmtool.output.peaks`
+(the summary's peaks and RMS), :mod:`grmtool.output.thinned` (the plots' thinned copy);
+this module writes the tables and finishes the folder.
 """
 from __future__ import annotations
 
@@ -21,162 +25,21 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import OutputError
-from .tables import (BEARING_FIELDS, MARKER, actuator_columns, bearing_columns, check_columns,
-                     gear_columns, joint_columns, reducer_columns, staged_folder)
-from ..analysis.results import Results, concatenate
+from .tables import MARKER, reducer_columns, staged_folder
+from ..analysis.results import Results
+from .peaks import Peaks, peak_specs
+from .tableoptions import TABLES, TableOptions
+from .thinned import PLOT_POINTS, Thinned
 
-TABLES = {
-    "actuators": actuator_columns,
-    "gears": gear_columns,
-    "bearings": bearing_columns,
-    "checks": check_columns,
-    "joints": joint_columns,
-}
+# the names of before the split (grmtool.output.sink was one module)
+_Peaks, _peak_specs, _Thinned = Peaks, peak_specs, Thinned
+__all__ = ["AnalysisSink", "TableOptions", "TABLES", "SUMMARY_GROUPS", "SPECTRA_QUEUE",
+           "PLOT_POINTS", "Peaks", "Thinned", "write_analysis_files"]
+
 SUMMARY_GROUPS = {"actuators": "actuators", "gears": "gears", "bearings": "bearings"}
-PLOT_POINTS = 20_000
 #: chunks the spectra thread may hold besides the one being added (bounded memory; the
 #: pipeline's buffer ring is sized from it: AnalysisSink.holds_chunks)
 SPECTRA_QUEUE = 2
-
-
-class TableOptions:
-    """Which tables an :class:`AnalysisSink` writes, how thinned and how precise."""
-
-    def __init__(self, tables=None, every: int = 1, precision: str = "double",
-                 summary_only: bool = False):
-        if tables is not None:
-            tables = [t.strip() for t in tables if t.strip()]
-            bad = [t for t in tables if t not in TABLES]
-            if bad or not tables:
-                raise OutputError(f"unknown table '{bad[0] if bad else ''}'; choose from "
-                                  f"{', '.join(TABLES)} (comma separated)", key="--tables")
-        if isinstance(every, bool) or int(every) != every or every < 1:
-            raise OutputError(f"--every takes a whole number >= 1, got {every!r}", key="--every")
-        if precision not in ("double", "single"):
-            raise OutputError(f"unknown precision '{precision}'; use double or single",
-                              key="--precision")
-        self.tables = list(TABLES) if tables is None else tables
-        if summary_only:
-            self.tables = []
-        self.every = int(every)
-        self.precision = precision
-        self.summary_only = bool(summary_only)
-
-    @property
-    def complete(self) -> bool:
-        """Every table, every sample, float64: readable back for ``report --results``."""
-        return (self.tables == list(TABLES) and self.every == 1
-                and self.precision == "double")
-
-    def record(self) -> dict:
-        return {"written": list(self.tables), "every": self.every,
-                "precision": self.precision, "complete": self.complete}
-
-
-class _Peaks:
-    """Running peak |value|, its time, and RMS of named columns."""
-
-    def __init__(self):
-        self.peak: dict[str, float] = {}
-        self.at: dict[str, float] = {}
-        self.sumsq: dict[str, float] = {}
-        self.count = 0
-
-    def add(self, t: np.ndarray, names: list[str], block) -> None:
-        """``block`` (columns, samples), contiguous rows, or a list of 1-D columns."""
-        if len(t) == 0:
-            return
-        from .streamstats import block_peaks, column_peaks
-        if isinstance(block, list):
-            k, sumsq = column_peaks(block)
-            peaks = np.array([abs(float(y[i])) for y, i in zip(block, k)])
-        else:
-            k, sumsq = block_peaks(block)
-            peaks = np.abs(block[np.arange(len(names)), k])
-        for c, name in enumerate(names):
-            v = float(peaks[c])
-            if v > self.peak.get(name, -1.0):
-                self.peak[name], self.at[name] = v, float(t[k[c]])
-            self.sumsq[name] = self.sumsq.get(name, 0.0) + float(sumsq[c])
-        self.count += len(t)
-
-    def add_specs(self, t: np.ndarray, names: list[str], specs: list,
-                  hypot_out: np.ndarray | None = None) -> dict:
-        """As :meth:`add` for :func:`grmtool.output.streamstats.peaks_of` specs (a column, or
-        the √(x² + y²) of two); returns the √ columns ({spec index: array})."""
-        if len(t) == 0:
-            return {}
-        from .streamstats import peaks_of
-        k, peaks, sumsq, made = peaks_of(specs, hypot_out=hypot_out)
-        for c, name in enumerate(names):
-            v = float(peaks[c])
-            if v > self.peak.get(name, -1.0):
-                self.peak[name], self.at[name] = v, float(t[k[c]])
-            self.sumsq[name] = self.sumsq.get(name, 0.0) + float(sumsq[c])
-        self.count += len(t)
-        return made
-
-    def result(self) -> dict:
-        return {n: {"peak": self.peak[n], "at": self.at[n],
-                    "rms": float(np.sqrt(self.sumsq[n] / self.count))} for n in self.peak}
-
-
-def _peak_specs(table: str, r: Results) -> tuple[list[str], list]:
-    """The columns of a summary table as :func:`grmtool.output.streamstats.peaks_of` specs, in
-    the order of its table builder; a bearing's radial force and tilt are the hypot of
-    two columns (not built here), its axial force |fz| has the peak and Σ² of fz."""
-    if table != "bearings":
-        cols = TABLES[table](r)
-        return list(cols), [(y,) for y in cols.values()]
-    names, specs = [], []
-    f, mo = r.joint_force, r.joint_moment
-    for j, joint in enumerate(r.mechanism.joint_names):
-        fx, fy, fz, mx, my = f[:, j, 0], f[:, j, 1], f[:, j, 2], mo[:, j, 0], mo[:, j, 1]
-        per = {"fx": (fx,), "fy": (fy,), "fz": (fz,), "mx": (mx,), "my": (my,),
-               "radial": (fx, fy), "axial": (fz,), "tilt": (mx, my)}
-        for key in BEARING_FIELDS:
-            names.append(f"{joint}.{key}")
-            specs.append(per[key])
-    if r.friction is not None:          # friction columns, as bearing_columns adds them
-        for j, joint in enumerate(r.mechanism.joint_names):
-            names += [f"{joint}.friction_torque", f"{joint}.friction_loss"]
-            specs += [(r.friction.bearing_torque[:, j],), (r.friction.bearing_loss[:, j],)]
-    return names, specs
-
-
-class _Thinned:
-    """Keeps every k-th chunk sample, doubling k whenever more than 2 * points are kept."""
-
-    def __init__(self, points: int = PLOT_POINTS):
-        self.points = points
-        self.stride = 1
-        self.offset = 0
-        self.parts: list[Results] = []
-        self.kept = 0
-
-    def add(self, r: Results) -> None:
-        from ..analysis.results import take
-        # a long chunk: thin what is kept so far first, so as not to copy all of this one
-        while r.samples > 2 * self.points * self.stride:
-            if self.parts:
-                merged = concatenate(self.parts)
-                self.parts = [take(merged, np.arange(0, merged.samples, 2))]
-                self.kept = self.parts[0].samples
-            self.stride *= 2
-        first = (-self.offset) % self.stride
-        idx = np.arange(first, r.samples, self.stride)
-        self.offset += r.samples
-        if idx.size:
-            self.parts.append(take(r, idx))
-            self.kept += idx.size
-        if self.kept > 2 * self.points:
-            merged = concatenate(self.parts)
-            self.parts = [take(merged, np.arange(0, merged.samples, 2))]
-            self.kept = self.parts[0].samples
-            self.stride *= 2
-
-    def result(self) -> Results | None:
-        return concatenate(self.parts) if self.parts else None
 
 
 class AnalysisSink:
@@ -209,8 +72,8 @@ class AnalysisSink:
         self.force = force
         self._stack = ExitStack()
         self._writers: dict[str, object] = {}
-        self._peaks = {g: _Peaks() for g in SUMMARY_GROUPS}
-        self._thin = _Thinned()
+        self._peaks = {g: Peaks() for g in SUMMARY_GROUPS}
+        self._thin = Thinned()
         self._first: Results | None = None
         self._samples = 0
         self._t0 = self._t1 = 0.0
@@ -315,7 +178,7 @@ class AnalysisSink:
             if not write and name not in self._peaks:
                 continue
             if not write:               # peaks only: no column built that need not be
-                names, specs = _peak_specs(name, r)
+                names, specs = peak_specs(name, r)
                 made = self._peaks[name].add_specs(r.t, names, specs,
                                                    self._hypot_buffer(specs, r.samples))
                 if name == "bearings":   # the spectra's bearing loads, as bearing_columns
@@ -363,7 +226,7 @@ class AnalysisSink:
         block = np.array(list(cols.values())).reshape(len(names), r.samples)
         if "actuators" in self.tables.tables:
             self._write("reducers", r.t, names, block)
-        self._peaks.setdefault("reducers", _Peaks()).add(r.t, names, block)
+        self._peaks.setdefault("reducers", Peaks()).add(r.t, names, block)
 
     def _spectra_add(self, r: Results, bearing_cols) -> None:
         """The spectra of a chunk, in a background thread when there are threads to spare
