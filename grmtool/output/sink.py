@@ -37,7 +37,7 @@ __all__ = ["AnalysisSink", "TableOptions", "TABLES", "SUMMARY_GROUPS", "SPECTRA_
            "PLOT_POINTS", "Peaks", "Thinned", "write_analysis_files"]
 
 SUMMARY_GROUPS = {"actuators": "actuators", "gears": "gears", "bearings": "bearings"}
-#: chunks the spectra thread may hold besides the one being added (bounded memory; the
+#: chunks the reduction thread may hold besides the one being added (with spectra) (bounded memory; the
 #: pipeline's buffer ring is sized from it: AnalysisSink.holds_chunks)
 SPECTRA_QUEUE = 2
 
@@ -50,13 +50,14 @@ class AnalysisSink:
         sink.finish(extra_summary)
 
     A sink of the analysis pipeline (:mod:`grmtool.analysis.pipeline`): it copies what
-    it keeps of a chunk, and its spectra thread reads at most ``holds_chunks`` chunks
-    after :meth:`add` returned, so the pipeline may reuse its output buffers.
+    it keeps of a chunk, and its reduction thread (peaks, residuals, spectra) reads at
+    most ``holds_chunks`` chunks after :meth:`add` returned, so the pipeline may reuse
+    its output buffers. ``overlap=False``: every reduction inline (the same numbers).
     """
 
     def __init__(self, target: Path, *, fmt: str = "csv", plots: bool = True,
                  force: bool = False, stage: bool = True, tables: TableOptions | None = None,
-                 spectra=None):
+                 spectra=None, overlap: bool = True):
         if fmt not in ("csv", "parquet"):
             raise OutputError(f"unknown format '{fmt}'; use csv or parquet", key="--format")
         if fmt == "parquet":
@@ -87,12 +88,22 @@ class AnalysisSink:
         self._hypot_ring: list[np.ndarray] = []
         self._hypot_next = -1
         self._friction = None           # friction: energy sums (see friction_summary)
+        self.overlap = overlap          # False: every reduction inline (same numbers)
 
     @property
     def holds_chunks(self) -> int:
         """Chunks still read after :meth:`add` returned (the pipeline's buffer ring is
-        one larger): those the spectra thread may hold, the one just added included."""
-        return SPECTRA_QUEUE if self.spectra is not None else 0
+        one larger): those the reduction thread may hold, the one just added included
+        (0 when every reduction runs inline)."""
+        return self._queue() if self._deferring() else 0
+
+    def _deferring(self) -> bool:
+        """Whether the reductions run in the background thread: with threads to spare and
+        something worth it (spectra, or the peaks of a summary table not written)."""
+        from ..dynamics.parallel import threads
+        return (self.overlap and threads() > 1
+                and (self.spectra is not None
+                     or any(g not in self.tables.tables for g in SUMMARY_GROUPS)))
 
     def __enter__(self):
         if self.stage:
@@ -114,7 +125,7 @@ class AnalysisSink:
 
     def _hypot_buffer(self, specs: list, N: int) -> np.ndarray | None:
         """A (hypot specs, N) array for the √ columns of a chunk's peaks, from a ring of
-        SPECTRA_QUEUE + 2 (the spectra thread may hold the last ones): reused memory."""
+        SPECTRA_QUEUE + 2 (the spectra may hold the last ones): reused memory."""
         n_h = sum(1 for s in specs if len(s) == 2)
         if not n_h:
             return None
@@ -173,19 +184,12 @@ class AnalysisSink:
         if r.samples:
             self._t1 = float(r.t[-1])
         bearing_cols = None
+        later = []                      # summary tables not written: peaks in the reduction
         for name, builder in TABLES.items():
             write = name in self.tables.tables
-            if not write and name not in self._peaks:
-                continue
-            if not write:               # peaks only: no column built that need not be
-                names, specs = peak_specs(name, r)
-                made = self._peaks[name].add_specs(r.t, names, specs,
-                                                   self._hypot_buffer(specs, r.samples))
-                if name == "bearings":   # the spectra's bearing loads, as bearing_columns
-                    bearing_cols = {n: made[c] if c in made else
-                                    (np.abs(specs[c][0]) if n.endswith(".axial") else specs[c][0])
-                                    for c, n in enumerate(names)
-                                    if n.endswith((".radial", ".axial", ".tilt"))}
+            if not write:
+                if name in self._peaks:
+                    later.append((name, self._peaks[name]))
                 continue
             cols = builder(r)
             if name == "bearings":
@@ -200,12 +204,6 @@ class AnalysisSink:
             if name in self._peaks:
                 self._peaks[name].add(r.t, names, block)
         self._add_reducers(r)
-        self._res["power"] = max(self._res["power"], float(np.abs(r.power_residual).max(initial=0)))
-        self._res["power_rel_den"] = max(self._res["power_rel_den"],
-                                         float(np.abs(r.motor_power.array).max(initial=0)))
-        self._res["axial"] = max(self._res["axial"], float(np.abs(r.axial_residual).max(initial=0)))
-        if r.inconsistent is not None:
-            self._res["inconsistent"] = (self._res["inconsistent"] or 0) + int(r.inconsistent.sum())
         for k, v in r.timings.items():
             self._timings[k] = self._timings.get(k, 0.0) + v
         if self.plots:
@@ -213,8 +211,30 @@ class AnalysisSink:
         if r.friction is not None:
             from ..dynamics.friction import energy_sums
             self._friction = energy_sums(r, self._friction)
+        self._reduce_add(r, later, bearing_cols)
+
+    def _reduce(self, r: Results, later: list, bearing_cols) -> None:
+        """The reductions of a chunk that need no table: the peaks of the summary tables
+        not written (one compiled pass, no column built), the residuals and the load
+        spectra. Run in order, one chunk after the other (in the reduction thread, or
+        inline), so that the sums are the same whatever overlaps."""
+        for name, peaks in later:
+            names, specs = peak_specs(name, r)
+            made = peaks.add_specs(r.t, names, specs, self._hypot_buffer(specs, r.samples))
+            if name == "bearings":       # the spectra's bearing loads, as bearing_columns
+                bearing_cols = {n: made[c] if c in made else
+                                (np.abs(specs[c][0]) if n.endswith(".axial") else specs[c][0])
+                                for c, n in enumerate(names)
+                                if n.endswith((".radial", ".axial", ".tilt"))}
+        res = self._res
+        res["power"] = max(res["power"], float(np.abs(r.power_residual).max(initial=0)))
+        res["power_rel_den"] = max(res["power_rel_den"],
+                                   float(np.abs(r.motor_power.array).max(initial=0)))
+        res["axial"] = max(res["axial"], float(np.abs(r.axial_residual).max(initial=0)))
+        if r.inconsistent is not None:
+            res["inconsistent"] = (res["inconsistent"] or 0) + int(r.inconsistent.sum())
         if self.spectra is not None:
-            self._spectra_add(r, bearing_cols)
+            self.spectra.add(r, bearing_cols)
 
     def _add_reducers(self, r: Results) -> None:
         """reducers.csv (a mechanism with reducers only), written with actuators.csv, and
@@ -228,18 +248,23 @@ class AnalysisSink:
             self._write("reducers", r.t, names, block)
         self._peaks.setdefault("reducers", Peaks()).add(r.t, names, block)
 
-    def _spectra_add(self, r: Results, bearing_cols) -> None:
-        """The spectra of a chunk, in a background thread when there are threads to spare
-        (in order: one worker; its numpy and compiled parts release the GIL)."""
-        from ..dynamics.parallel import threads
-        if threads() < 2:
-            self.spectra.add(r, bearing_cols)
+    def _queue(self) -> int:
+        """Chunks the reduction thread may hold after :meth:`add` returned: 2 with the
+        spectra (they vary most), 1 for the peaks alone."""
+        return SPECTRA_QUEUE if self.spectra is not None else 1
+
+    def _reduce_add(self, r: Results, later: list, bearing_cols) -> None:
+        """:meth:`_reduce` of a chunk, in a background thread when there are threads to
+        spare (one worker, in order; its compiled passes release the GIL): the reductions
+        of this chunk overlap the kernel of the next one and the reading of the one after."""
+        if not self._deferring():
+            self._reduce(r, later, bearing_cols)
             return
         if self._spectra_pool is None:
             from concurrent.futures import ThreadPoolExecutor
-            self._spectra_pool = ThreadPoolExecutor(1, thread_name_prefix="grmtool-spectra")
-        self._spectra_jobs.append(self._spectra_pool.submit(self.spectra.add, r, bearing_cols))
-        while len(self._spectra_jobs) > SPECTRA_QUEUE:   # bounded memory
+            self._spectra_pool = ThreadPoolExecutor(1, thread_name_prefix="grmtool-reduce")
+        self._spectra_jobs.append(self._spectra_pool.submit(self._reduce, r, later, bearing_cols))
+        while len(self._spectra_jobs) > self._queue():   # bounded memory
             self._spectra_jobs.pop(0).result()
 
     def _spectra_wait(self) -> None:

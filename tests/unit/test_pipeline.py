@@ -271,3 +271,49 @@ def test_no_import_circle_in_the_pipeline_layers():
     circles = sorted((a, b) for a in graph for b in graph[a] if reaches(b, a))
     assert not circles, circles
     assert graph["grmtool.dynamics.parallel"].isdisjoint(m for m in names if m.startswith("grmtool.analysis"))
+
+
+@pytest.mark.parametrize("spectra", [True, False])
+def test_overlapped_reductions_write_the_same_files(tmp_path, mech, spectra):
+    """The summary's peaks, residuals and spectra of chunk k run in a background thread
+    while the kernel computes chunk k+1 (AnalysisSink's reduction thread, its buffer ring
+    one larger): summary.json (but its timings) and every spectrum file are byte for byte
+    those of every reduction inline, on 1 and 2 threads. Chunks of 60 000 samples take
+    the compiled peaks pass (over 50 000)."""
+    from grmtool.dynamics.parallel import set_threads
+    from grmtool.output.sink import AnalysisSink, TableOptions
+    from grmtool.output.spectra import SpectraCollector
+    from grmtool.trajectory.motion import write_trajectory
+    tr = _cycle(rate_hz=20_000, repeat=9)
+    assert tr.t.size > 5 * 60_000
+    path = tmp_path / "c.parquet"
+    write_trajectory(tr, path, mech.primary_joint_names)
+    outs = {}
+    for threads in (1, 2):
+        for overlap in (False, True):
+            set_threads(threads)
+            out = tmp_path / f"o{threads}{overlap}"
+            try:
+                with AnalysisSink(out, fmt="csv", plots=False, overlap=overlap,
+                                  tables=TableOptions(summary_only=True),
+                                  spectra=SpectraCollector(mech) if spectra else None) as sink:
+                    assert sink.holds_chunks == ((2 if spectra else 1)
+                                                 if overlap and threads > 1 else 0)
+                    drive(mech, file_chunks(mech, path, chunk_rows=60_000), [sink],
+                          engine="generated", expected_samples=tr.t.size, warm=True,
+                          overlap=True)
+                    summary = sink.finish()
+            finally:
+                set_threads(None)
+            summary.pop("timings")
+            files = {p.name: p.read_bytes() for p in sorted(out.iterdir())
+                     if p.name != "summary.json"}
+            outs[threads, overlap] = (json.dumps(summary, sort_keys=True), files)
+    first = outs[1, False]
+    for key, (s, files) in outs.items():
+        assert s == first[0], key
+        assert files == first[1], key
+    summary = json.loads(first[0])
+    assert summary["samples"] == tr.t.size and summary["bearings"] and summary["actuators"]
+    if spectra:
+        assert first[1], "no spectrum files written"
