@@ -27,6 +27,7 @@ Used by :func:`grmtool.analysis.analyze` (in memory), :func:`grmtool.analysis.an
 from __future__ import annotations
 
 import time
+from contextlib import contextmanager
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
@@ -40,6 +41,31 @@ from .profile import add_chunk_profile, new_profile
 from .solve import inverse_dynamics
 
 CHUNK_SAMPLES = 100_000
+
+
+@contextmanager
+def small_pages():
+    """numpy's huge-page advice off while a run streams its chunks: with the kernel's
+    transparent huge pages on ``madvise`` (as here), numpy advises huge pages for every
+    array of 4 MB or more, and each fault of one then compacts and zeroes 2 MB in the
+    kernel: 1.6 s of system time per 10⁶ samples of paper-3dof against 0.4 s with
+    small pages (docs/performance.md). Memory layout only: no number changes. The
+    setting is numpy's, process wide; the one before is restored after the run."""
+    try:
+        from numpy._core.multiarray import _set_madvise_hugepage
+    except ImportError:                 # numpy 1.x
+        try:
+            from numpy.core.multiarray import _set_madvise_hugepage
+        except ImportError:
+            _set_madvise_hugepage = None
+    if _set_madvise_hugepage is None:
+        yield
+        return
+    before = _set_madvise_hugepage(False)
+    try:
+        yield
+    finally:
+        _set_madvise_hugepage(before)
 
 
 # ------------------------------------------------------------------ sources
@@ -116,6 +142,14 @@ def drive(mech: Mechanism, chunks: Iterable[Trajectory], sinks: Sequence, *,
     ``overlap``: read the next chunk in a background thread while this one is analysed
     (when there are threads to spare).
     """
+    with small_pages():
+        return _drive(mech, chunks, sinks, method=method, engine=engine,
+                      expected_samples=expected_samples, progress=progress, warm=warm,
+                      profile=profile, verify=verify, overlap=overlap)
+
+
+def _drive(mech, chunks, sinks, *, method, engine, expected_samples, progress, warm,
+           profile, verify, overlap) -> Run:
     check_engine(method, engine)
     other = "simultaneous" if method == "two-step" else "two-step"
     run = Run(disagreement={} if verify else None)
