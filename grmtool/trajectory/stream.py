@@ -70,14 +70,15 @@ def parquet_tables(path, file: str, valid, required, space, joint_names, actuato
     row = 0
     for batch in pf.iter_batches(batch_size=chunk_rows or max(1, pf.metadata.num_rows),
                                  columns=names):
-        table = np.empty((batch.num_rows, len(names)))
+        # column-major: each column is copied in one contiguous run (and read so by _split)
+        table = np.empty((batch.num_rows, len(names)), order="F")
         for i, name in enumerate(names):
             column = batch.column(i)
             if column.null_count:
                 r = int(np.argmax(column.is_null().to_numpy(zero_copy_only=False)))
                 raise TrajectoryError(f"empty (null) cell (row {row + r + 1}); every cell"
                                       " needs a number", file=file, key=name)
-            table[:, i] = column.to_numpy(zero_copy_only=False).astype(np.float64)
+            table[:, i] = column.to_numpy(zero_copy_only=False).astype(np.float64, copy=False)
         yield clean, row + 1, table
         row += batch.num_rows
     if row == 0:
