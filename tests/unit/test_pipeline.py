@@ -317,3 +317,33 @@ def test_overlapped_reductions_write_the_same_files(tmp_path, mech, spectra):
     assert summary["samples"] == tr.t.size and summary["bearings"] and summary["actuators"]
     if spectra:
         assert first[1], "no spectrum files written"
+
+
+def test_small_pages_only_while_a_run_streams(mech):
+    """drive() turns numpy's huge-page advice off for the run (small_pages) and restores
+    the caller's setting after it, also when a run fails."""
+    from numpy._core.multiarray import _set_madvise_hugepage
+    from grmtool.analysis.pipeline import small_pages
+    seen = []
+
+    class Probe:
+        holds_chunks = 0
+
+        def add(self, r):
+            now = _set_madvise_hugepage(False)      # returns the setting in force
+            _set_madvise_hugepage(now)
+            seen.append(now)
+    original = _set_madvise_hugepage(True)
+    _set_madvise_hugepage(original)
+    for caller in (True, False):
+        _set_madvise_hugepage(caller)
+        try:
+            drive(mech, array_chunks(_cycle(), 2_000), [Probe()])
+            assert _set_madvise_hugepage(caller) is caller
+            with pytest.raises(RuntimeError):
+                with small_pages():
+                    raise RuntimeError("a failed run")
+            assert _set_madvise_hugepage(caller) is caller
+        finally:
+            _set_madvise_hugepage(original)
+    assert seen and not any(seen)
