@@ -118,6 +118,22 @@ def buffer_ring(sinks: Sequence) -> BufferRing | None:
 
 
 # ------------------------------------------------------------------ the driver
+def kernel_input(a):
+    """A writable view of a :class:`Trajectory`'s read-only array when the memory under
+    it is writable (a chunk the reader filled), else ``a``: the compiled kernels take
+    C-contiguous writable float64 arrays (another type would be another compile) and
+    copy any other (``grmtool.dynamics.kernels.as_input``); they only read their inputs,
+    so the chunk is handed over without that copy. The Trajectory itself stays read-only."""
+    if a is None or a.flags.writeable:
+        return a
+    v = a.view()
+    try:
+        v.flags.writeable = True
+    except ValueError:                  # the memory itself is read-only: the kernel copies
+        return a
+    return v
+
+
 @dataclass
 class Run:
     """What a run of the pipeline reports besides what its sinks hold."""
@@ -179,8 +195,11 @@ def _drive(mech, chunks, sinks, *, method, engine, expected_samples, progress, w
             prof["compile/cache load"] += time.perf_counter() - tic
             warmed = True
         tic = time.perf_counter()
-        r = inverse_dynamics(mech, traj.theta, traj.theta_d, traj.theta_dd, t=traj.t,
-                             load_force=lf, load_moment=lm, method=method,
+        args = (traj.theta, traj.theta_d, traj.theta_dd, lf, lm)
+        if chosen != "numpy":
+            args = tuple(kernel_input(a) for a in args)
+        r = inverse_dynamics(mech, *args[:3], t=traj.t,
+                             load_force=args[3], load_moment=args[4], method=method,
                              rates_derived=traj.rates_derived, engine=engine,
                              run_samples=run_samples, buffers=ring)
         elapsed = time.perf_counter() - tic

@@ -347,3 +347,25 @@ def test_small_pages_only_while_a_run_streams(mech):
         finally:
             _set_madvise_hugepage(original)
     assert seen and not any(seen)
+
+
+def test_kernel_input_hands_a_chunk_over_without_a_copy(tmp_path, mech):
+    """A chunk's read-only arrays reach the compiled kernel as writable views of the same
+    memory (no per-chunk copy in the kernel's input check); memory that is itself
+    read-only is passed as it is (the kernel copies it), and the Trajectory stays
+    read-only."""
+    from grmtool.analysis.pipeline import kernel_input
+    from grmtool.dynamics.kernels import as_input
+    tr = _cycle()
+    path = tmp_path / "c.csv"
+    write_trajectory_csv(tr, path, mech.primary_joint_names)
+    chunk = next(iter(file_chunks(mech, path)))
+    assert not chunk.theta.flags.writeable
+    v = kernel_input(chunk.theta)
+    assert v.flags.writeable and np.shares_memory(v, chunk.theta)
+    assert as_input(v) is v                          # no copy for the kernel
+    assert not chunk.theta.flags.writeable
+    frozen = np.zeros((4, 3))
+    frozen.flags.writeable = False
+    assert kernel_input(frozen) is frozen
+    assert kernel_input(None) is None
