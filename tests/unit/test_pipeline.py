@@ -271,3 +271,101 @@ def test_no_import_circle_in_the_pipeline_layers():
     circles = sorted((a, b) for a in graph for b in graph[a] if reaches(b, a))
     assert not circles, circles
     assert graph["grmtool.dynamics.parallel"].isdisjoint(m for m in names if m.startswith("grmtool.analysis"))
+
+
+@pytest.mark.parametrize("spectra", [True, False])
+def test_overlapped_reductions_write_the_same_files(tmp_path, mech, spectra):
+    """The summary's peaks, residuals and spectra of chunk k run in a background thread
+    while the kernel computes chunk k+1 (AnalysisSink's reduction thread, its buffer ring
+    one larger): summary.json (but its timings) and every spectrum file are byte for byte
+    those of every reduction inline, on 1 and 2 threads. Chunks of 60 000 samples take
+    the compiled peaks pass (over 50 000)."""
+    from grmtool.dynamics.parallel import set_threads
+    from grmtool.output.sink import AnalysisSink, TableOptions
+    from grmtool.output.spectra import SpectraCollector
+    from grmtool.trajectory.motion import write_trajectory
+    tr = _cycle(rate_hz=20_000, repeat=9)
+    assert tr.t.size > 5 * 60_000
+    path = tmp_path / "c.parquet"
+    write_trajectory(tr, path, mech.primary_joint_names)
+    outs = {}
+    for threads in (1, 2):
+        for overlap in (False, True):
+            set_threads(threads)
+            out = tmp_path / f"o{threads}{overlap}"
+            try:
+                with AnalysisSink(out, fmt="csv", plots=False, overlap=overlap,
+                                  tables=TableOptions(summary_only=True),
+                                  spectra=SpectraCollector(mech) if spectra else None) as sink:
+                    assert sink.holds_chunks == ((2 if spectra else 1)
+                                                 if overlap and threads > 1 else 0)
+                    drive(mech, file_chunks(mech, path, chunk_rows=60_000), [sink],
+                          engine="generated", expected_samples=tr.t.size, warm=True,
+                          overlap=True)
+                    summary = sink.finish()
+            finally:
+                set_threads(None)
+            summary.pop("timings")
+            files = {p.name: p.read_bytes() for p in sorted(out.iterdir())
+                     if p.name != "summary.json"}
+            outs[threads, overlap] = (json.dumps(summary, sort_keys=True), files)
+    first = outs[1, False]
+    for key, (s, files) in outs.items():
+        assert s == first[0], key
+        assert files == first[1], key
+    summary = json.loads(first[0])
+    assert summary["samples"] == tr.t.size and summary["bearings"] and summary["actuators"]
+    if spectra:
+        assert first[1], "no spectrum files written"
+
+
+def test_small_pages_only_while_a_run_streams(mech):
+    """drive() turns numpy's huge-page advice off for the run (small_pages) and restores
+    the caller's setting after it, also when a run fails."""
+    from numpy._core.multiarray import _set_madvise_hugepage
+    from grmtool.analysis.pipeline import small_pages
+    seen = []
+
+    class Probe:
+        holds_chunks = 0
+
+        def add(self, r):
+            now = _set_madvise_hugepage(False)      # returns the setting in force
+            _set_madvise_hugepage(now)
+            seen.append(now)
+    original = _set_madvise_hugepage(True)
+    _set_madvise_hugepage(original)
+    for caller in (True, False):
+        _set_madvise_hugepage(caller)
+        try:
+            drive(mech, array_chunks(_cycle(), 2_000), [Probe()])
+            assert _set_madvise_hugepage(caller) is caller
+            with pytest.raises(RuntimeError):
+                with small_pages():
+                    raise RuntimeError("a failed run")
+            assert _set_madvise_hugepage(caller) is caller
+        finally:
+            _set_madvise_hugepage(original)
+    assert seen and not any(seen)
+
+
+def test_kernel_input_hands_a_chunk_over_without_a_copy(tmp_path, mech):
+    """A chunk's read-only arrays reach the compiled kernel as writable views of the same
+    memory (no per-chunk copy in the kernel's input check); memory that is itself
+    read-only is passed as it is (the kernel copies it), and the Trajectory stays
+    read-only."""
+    from grmtool.analysis.pipeline import kernel_input
+    from grmtool.dynamics.kernels import as_input
+    tr = _cycle()
+    path = tmp_path / "c.csv"
+    write_trajectory_csv(tr, path, mech.primary_joint_names)
+    chunk = next(iter(file_chunks(mech, path)))
+    assert not chunk.theta.flags.writeable
+    v = kernel_input(chunk.theta)
+    assert v.flags.writeable and np.shares_memory(v, chunk.theta)
+    assert as_input(v) is v                          # no copy for the kernel
+    assert not chunk.theta.flags.writeable
+    frozen = np.zeros((4, 3))
+    frozen.flags.writeable = False
+    assert kernel_input(frozen) is frozen
+    assert kernel_input(None) is None
