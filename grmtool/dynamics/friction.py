@@ -12,6 +12,11 @@ The laws (per sample, vectorised):
   -(mu P d/2 + drag) tanh(qdot/omega_s), P = F_r + F_a + 2 M_tilt/d from the reactions;
   at an actuated joint also -(b qdot + tau_c tanh(qdot/omega_s)) (the rotor), which the
   motor torque overcomes.
+- reducer r: a couple ``c u_in`` on the input and ``-c u_in`` on the housing, with
+  sigma = sign(tau) tanh(omega_out/omega_s) (the power tau omega_out through the reducer,
+  regularised) and c = -sigma (1-eta) (tau/N) [(1+sigma)/(2 eta) + (1-sigma)/2]: at
+  sigma = 1 the input torque is -tau/(N eta), at sigma = -1 it is -eta tau/N; its loss
+  power is -c omega_in >= 0.
 
 Friction depends on the loads, so the two steps are iterated (fixed point) until the
 step-1 unknowns change by less than ``TOLERANCE`` of their peak.
@@ -39,25 +44,32 @@ class FrictionLoads:
     iterations: int
     change: float                 # last relative change of the fixed point
     mesh_input: np.ndarray | None = None   # (N, m) W, power the driving gear gives the mesh
+    reducer_couple: np.ndarray | None = None   # (N, r) c: couple c u_in on the input (N m)
+    reducer_loss: np.ndarray | None = None     # (N, r) W, >= 0
+    reducer_input: np.ndarray | None = None    # (N, r) W, power the driving side gives the reducer
 
     _ARRAYS = ("mesh_couple", "mesh_loss", "bearing_torque", "bearing_loss", "rotor_torque",
-               "rotor_loss", "mesh_input")
+               "rotor_loss", "mesh_input", "reducer_couple", "reducer_loss", "reducer_input")
 
     def join(self, parts: list["FrictionLoads"]) -> "FrictionLoads":
         """Consecutive chunks joined."""
         from dataclasses import replace
         return replace(self, **{k: np.concatenate([getattr(p, k) for p in parts])
-                                for k in self._ARRAYS},
+                                for k in self._ARRAYS if getattr(self, k) is not None},
                        iterations=max(p.iterations for p in parts),
                        change=max(p.change for p in parts))
 
     def take(self, idx) -> "FrictionLoads":
         from dataclasses import replace
-        return replace(self, **{k: getattr(self, k)[idx] for k in self._ARRAYS})
+        return replace(self, **{k: getattr(self, k)[idx] for k in self._ARRAYS
+                                if getattr(self, k) is not None})
 
     @property
     def power_loss(self) -> np.ndarray:
-        return self.mesh_loss.sum(axis=1) + self.bearing_loss.sum(axis=1) + self.rotor_loss.sum(axis=1)
+        out = self.mesh_loss.sum(axis=1) + self.bearing_loss.sum(axis=1) + self.rotor_loss.sum(axis=1)
+        if self.reducer_loss is not None and self.reducer_loss.size:
+            out = out + self.reducer_loss.sum(axis=1)
+        return out
 
 
 def mesh_sigma(fm, t: np.ndarray, omega_jc: np.ndarray) -> np.ndarray:
@@ -72,6 +84,14 @@ def mesh_couple(fm, radius_j: np.ndarray, t: np.ndarray, omega_jc: np.ndarray) -
     lossy = eta < 1.0
     factor = np.where(lossy, 0.5 * (1 + s) / fm.mesh_d_plus + 0.5 * (1 - s) / fm.mesh_d_minus, 0.0)
     return -s * radius_j * t * (1.0 - eta) * factor
+
+
+def reducer_couple(fm, ratio: np.ndarray, tau: np.ndarray, omega_out: np.ndarray) -> np.ndarray:
+    """c (N, r), each reducer's loss couple on its input about u_in (reaction on the
+    housing), from its output torque ``tau`` and output speed rel. housing ``omega_out``."""
+    eta = fm.reducer_efficiency
+    s = np.sign(tau) * np.tanh(omega_out / fm.speed_scale)
+    return -s * (1.0 - eta) * (tau / ratio) * (0.5 * (1 + s) / eta + 0.5 * (1 - s))
 
 
 def bearing_load(fm, joint_force_local: np.ndarray, joint_moment_local: np.ndarray) -> np.ndarray:
@@ -93,9 +113,17 @@ def joint_friction(fm, actuator_joint, rate: np.ndarray, joint_force_local, join
 
 
 def friction_moments(mech, motion, couple: np.ndarray, bearing: np.ndarray,
-                     rotor: np.ndarray, mesh_dir_world: np.ndarray, axis: np.ndarray):
-    """Per-link external moments (N, L, 3) of the friction terms (world)."""
+                     rotor: np.ndarray, mesh_dir_world: np.ndarray, axis: np.ndarray,
+                     red_couple: np.ndarray | None = None, red_axis_in: np.ndarray | None = None):
+    """Per-link external moments (N, L, 3) of the friction terms (world); ``red_couple``
+    (N, r) with the reducers' input axes ``red_axis_in`` (N, r, 3, world) adds their couples."""
     out = np.zeros(motion.omega.shape)
+    if red_couple is not None:
+        rs = mech.reducers
+        cu = red_couple[..., None] * red_axis_in
+        for r in range(rs.count):
+            out[:, rs.link_in[r]] += cu[:, r]
+            out[:, rs.housing[r]] -= cu[:, r]
     gs = mech.gears
     if gs.count:
         cw = couple[..., None] * mesh_dir_world
@@ -123,7 +151,7 @@ def _relative_change(x, x_new, m) -> float:
 
 
 def losses(mech, fm, omega_jc, rate, couple, bearing, rotor, iterations, change,
-           t) -> FrictionLoads:
+           t, red_couple=None, tau=None) -> FrictionLoads:
     """The loss power of each term (W, >= 0)."""
     kappa = fm.mesh_kappa
     mesh_loss = -couple * omega_jc * kappa
@@ -132,8 +160,16 @@ def losses(mech, fm, omega_jc, rate, couple, bearing, rotor, iterations, change,
     pitch = mech.gears.radius_j * t * omega_jc           # into j at the pitch point
     into_j = pitch + couple * fm.couple_dir[:, 2] * omega_jc
     into_k = -pitch - couple * (fm.couple_dir[:, 2] - kappa) * omega_jc
+    red = {}
+    if red_couple is not None:         # reducers: loss -c omega_in; input = |the driving side's power|
+        rs = mech.reducers
+        omega_in = rate @ rs.rotation_in.T
+        p_out = tau * (rate @ rs.rotation_out.T)      # the reducer's power into the output
+        p_in = (tau / rs.ratio - red_couple) * omega_in   # the input's power into the reducer
+        red = {"reducer_couple": red_couple, "reducer_loss": -red_couple * omega_in,
+               "reducer_input": np.maximum(np.abs(p_in), np.abs(p_out))}
     return FrictionLoads(couple, mesh_loss, bearing, bearing_loss, rotor, rotor_loss,
-                         iterations, change, np.maximum(np.abs(into_j), np.abs(into_k)))
+                         iterations, change, np.maximum(np.abs(into_j), np.abs(into_k)), **red)
 
 
 def energy_sums(r, acc: dict | None = None) -> dict:
@@ -144,6 +180,10 @@ def energy_sums(r, acc: dict | None = None) -> dict:
            "bearing_loss": f.bearing_loss.sum(axis=0), "rotor_loss": f.rotor_loss.sum(axis=0),
            "motor_abs_power": np.abs(r.motor_power.array).sum(axis=0),
            "samples": r.samples, "iterations": f.iterations, "change": f.change}
+    r_count = r.mechanism.reducers.count
+    for key in ("reducer_loss", "reducer_input"):     # reducers: zero when lossless
+        v = getattr(f, key)
+        add[key] = v.sum(axis=0) if v is not None else np.zeros(r_count)
     if acc is None:
         return add
     out = {k: acc[k] + add[k] for k in add if k not in ("iterations", "change")}
@@ -163,11 +203,20 @@ def friction_summary(mech, acc: dict) -> dict:
         pairs[name] = {"mean_efficiency": float(1 - acc["mesh_loss"][u] / e_in) if e_in > 0 else 1.0,
                        "nominal_efficiency": float(mech.friction.mesh_efficiency[u]),
                        "mean_loss": float(acc["mesh_loss"][u] / n)}
+    reducers = {}
+    red_eta = mech.friction.reducer_efficiency
+    for k, name in enumerate(mech.reducers.names):
+        e_in = acc["reducer_input"][k]
+        reducers[name] = {"mean_efficiency": float(1 - acc["reducer_loss"][k] / e_in)
+                          if e_in > 0 else 1.0,
+                          "nominal_efficiency": float(red_eta[k]) if k < red_eta.size else 1.0,
+                          "mean_loss": float(acc["reducer_loss"][k] / n)}
+    elements = {**pairs, **reducers}       # a line's edges: gear pairs and reducers
     lines = {}
     for line in mech.topology.lines:
         eff = 1.0
         for p in line.gear_pairs:
-            eff *= pairs[p]["mean_efficiency"]
+            eff *= elements[p]["mean_efficiency"]
         lines[line.actuator] = {"gear_pairs": list(line.gear_pairs), "mean_efficiency": eff}
     fixed_point = {"iterations": int(acc["iterations"]), "relative_change": float(acc["change"]),
                    "tolerance": TOLERANCE}
@@ -182,8 +231,9 @@ def friction_summary(mech, acc: dict) -> dict:
                      for k, j in enumerate(mech.joint_names)},
         "rotors": {a: {"mean_loss": float(acc["rotor_loss"][k] / n)}
                    for k, a in enumerate(mech.actuator_names)},
+        **({"reducers": reducers} if reducers else {}),
         "mean_power_loss": float((acc["mesh_loss"].sum() + acc["bearing_loss"].sum()
-                                  + acc["rotor_loss"].sum()) / n),
+                                  + acc["rotor_loss"].sum() + acc["reducer_loss"].sum()) / n),
         "mean_motor_abs_power": float(acc["motor_abs_power"].sum() / n),
         "speed_scale": float(mech.friction.speed_scale),
         "fixed_point": fixed_point,

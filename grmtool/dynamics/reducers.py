@@ -37,19 +37,29 @@ REDUCER_FIELDS = ("output_torque", "input_torque", "input_speed", "output_speed"
                   "housing_torque")
 
 
-def reducer_table(mech: Mechanism, tau: np.ndarray, joint_rate: np.ndarray) -> dict[str, np.ndarray]:
+def reducer_table(mech: Mechanism, tau: np.ndarray, joint_rate: np.ndarray,
+                  loss_couple: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """Per reducer, (N, r) each: the output torque (the reducer's torque on the output
     about the output's joint axis, N m), the input torque (its torque on the input about
     the input's axis, -tau/N), the input and output speeds relative to the housing (rad/s,
     about each link's axis, from the joint rates), and the housing reaction torque (the
-    reducer's torque on the housing about the output's axis direction)."""
+    reducer's torque on the housing about the output's axis direction). With the loss
+    couples ``loss_couple`` c (N, r) of lossy reducers (dynamics/friction.py) the input
+    torque is -tau/N + c, the housing's gains -c u_in.u_out, and ``loss`` = -c omega_in (W)."""
     rs = mech.reducers
     _, c_h = rs.torque_coefficients()
     housing_factor = np.einsum("ri,ri->r", c_h, rs.axis_out_in_housing)
-    return {"output_torque": np.asarray(tau), "input_torque": -tau / rs.ratio,
-            "input_speed": joint_rate @ rs.rotation_in.T,
-            "output_speed": joint_rate @ rs.rotation_out.T,
-            "housing_torque": tau * housing_factor}
+    input_speed = joint_rate @ rs.rotation_in.T
+    out = {"output_torque": np.asarray(tau), "input_torque": -tau / rs.ratio,
+           "input_speed": input_speed,
+           "output_speed": joint_rate @ rs.rotation_out.T,
+           "housing_torque": tau * housing_factor}
+    if loss_couple is not None:
+        cos_io = np.einsum("ri,ri->r", rs.axis_in_in_housing, rs.axis_out_in_housing)
+        out["input_torque"] = out["input_torque"] + loss_couple
+        out["housing_torque"] = out["housing_torque"] - loss_couple * cos_io
+        out["loss"] = -loss_couple * input_speed
+    return out
 
 
 def engine_for(mech: Mechanism, engine: str) -> str:

@@ -239,8 +239,34 @@ def _friction_terms(mech: Mechanism, motion: LinkMotion, sol: SimultaneousSoluti
         mo = axial[:, jj, None] * jrot[:, jj, :, 2]
         ext[:, jj + 1] += mo
         ext[:, mech.parent[jj + 1]] -= mo
+    red_parts = {}
+    red = mech.reducers
+    if fm.has_reducer_loss:
+        # reducers: the loss as a couple c u_in on the input, its opposite on the housing.
+        # Input drives (tau w_out > 0): the input's torque on the reducer is tau/(N eta), so
+        # the reducer's torque on the input is -tau/N + c = -tau/(N eta); back-driven it is
+        # -eta tau/N; blended by the regularised sign of the power tau w_out
+        tau = sol.reducer_torque
+        Rh = motion.rot[:, red.housing]
+        u_in = np.einsum("nrij,rj->nri", Rh, red.axis_in_in_housing)
+        u_out = np.einsum("nrij,rj->nri", Rh, red.axis_out_in_housing)
+        w_h = motion.omega[:, red.housing]
+        w_in = np.einsum("nri,nri->nr", motion.omega[:, red.link_in] - w_h, u_in)
+        w_out = np.einsum("nri,nri->nr", motion.omega[:, red.link_out] - w_h, u_out)
+        eta = fm.reducer_efficiency
+        c_in_drives = -(1 - eta) * tau / (red.ratio * eta)
+        c_back = (1 - eta) * tau / red.ratio
+        sig = np.sign(tau) * np.tanh(w_out / fm.speed_scale)
+        c_red = sig * (0.5 * (1 + sig) * c_in_drives - 0.5 * (1 - sig) * c_back)
+        for r in range(red.count):
+            cu = c_red[:, r, None] * u_in[:, r]
+            ext[:, red.link_in[r]] += cu
+            ext[:, red.housing[r]] -= cu
+        p_in = (tau / red.ratio - c_red) * w_in
+        red_parts = {"reducer_couple": c_red, "reducer_loss": p_in - tau * w_out,
+                     "reducer_input": np.maximum(np.abs(p_in), np.abs(tau * w_out))}
     loads = FrictionLoads(c, mesh_loss, bearing, -bearing * rate, rotor, -rotor * ra, 0, 0.0,
-                          mesh_input)
+                          mesh_input, **red_parts)
     return ext[:, 1:], loads
 
 
@@ -259,8 +285,9 @@ def _with_friction(mech, motion, f_star, n_star, load_force, load_moment, chunk)
         ext, loads = _friction_terms(mech, motion, sol, jrot, mframes)
         new = simultaneous(mech, *args, applied_moments=ext)
         change = 0.0
-        for a, b in ((sol.motor_torque, new.motor_torque), (sol.tangential, new.tangential)):
-            if a.size:
+        for a, b in ((sol.motor_torque, new.motor_torque), (sol.tangential, new.tangential),
+                     (sol.reducer_torque, new.reducer_torque)):
+            if a is not None and a.size:
                 change = max(change, float(np.abs(b - a).max() / max(np.abs(b).max(), 1e-300)))
         sol = new
         if change <= FRICTION_TOLERANCE:

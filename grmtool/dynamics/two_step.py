@@ -131,7 +131,7 @@ def two_step_with_friction(mech, motion, force0, moment0):
     """The fixed point of the two steps with friction. Returns (t, xi, f_local, n_local,
     mesh_local, FrictionLoads)."""
     from .friction import (MAX_ITERATIONS, TOLERANCE, _relative_change, friction_moments,
-                           joint_friction, losses, mesh_couple)
+                           joint_friction, losses, mesh_couple, reducer_couple)
     fm, gs = mech.friction, mech.gears
     m = gs.count
     N = force0.shape[0]
@@ -145,6 +145,11 @@ def two_step_with_friction(mech, motion, force0, moment0):
     axis, _ = joint_axes(mech, motion)
     rot, centre = joint_frames(mech, motion)
     rhs0 = step1_rhs(mech, motion, force0, moment0)
+    lossy_reducers = fm.has_reducer_loss       # reducers: a loss couple on the input
+    if lossy_reducers:
+        omega_out = rate @ mech.reducers.rotation_out.T
+        axis_in_world = _reducers.torques_world(mech, motion)[1] * -mech.reducers.ratio[:, None]
+    c_red = None
 
     def reactions(x, moment):
         """Step 2 with the placements computed once (as two_step.reactions)."""
@@ -176,7 +181,11 @@ def two_step_with_friction(mech, motion, force0, moment0):
         t_used = x[:, :m]
         c = mesh_couple(fm, gs.radius_j, t_used, omega_jc)
         bearing, rotor = joint_friction(fm, mech.actuator_joint, rate, f_loc, n_loc)
-        ext = friction_moments(mech, motion, c, bearing, rotor, w_world, axis)
+        if lossy_reducers:
+            tau_used = _reducers.output_torque(mech, x)
+            c_red = reducer_couple(fm, mech.reducers.ratio, tau_used, omega_out)
+        ext = friction_moments(mech, motion, c, bearing, rotor, w_world, axis,
+                               c_red, axis_in_world if lossy_reducers else None)
         # step 1: the friction moments are known moments on each subtree (pure couples:
         # their moment about any point of the axis is the same)
         rhs = rhs0 - np.einsum("nji,nji->nj", axis, subtree_sum(mech.parent, ext)[:, 1:])
@@ -190,6 +199,7 @@ def two_step_with_friction(mech, motion, force0, moment0):
         warnings.warn(f"friction: the two-step fixed point did not converge in {MAX_ITERATIONS}"
                       f" iterations (last relative change {change:.3g}, tolerance {TOLERANCE:g})",
                       RuntimeWarning, stacklevel=2)
-    loads = losses(mech, fm, omega_jc, rate, c, bearing, rotor, it, change, t_used)
+    loads = losses(mech, fm, omega_jc, rate, c, bearing, rotor, it, change, t_used,
+                   c_red, tau_used if lossy_reducers else None)
     return (x[:, :m], x[:, m:m + mech.n_actuators], f_loc, n_loc, mesh_local, loads,
             _reducers.output_torque(mech, x))

@@ -11,7 +11,7 @@ viscous and Coulomb friction.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -30,12 +30,19 @@ class FrictionModel:
     bearing_drag: np.ndarray      # (J,) N m
     rotor_viscous: np.ndarray     # (n_act,) N m s/rad
     rotor_coulomb: np.ndarray     # (n_act,) N m
+    reducer_efficiency: np.ndarray = field(default_factory=lambda: np.ones(0))
+    # ^ (r,) eta per reducer (1: lossless); its loss couple acts on the input about its axis
+
+    @property
+    def has_reducer_loss(self) -> bool:
+        """A reducer has an efficiency < 1 (the compiled kernels do not have its couple yet)."""
+        return bool(np.any(self.reducer_efficiency < 1.0))
 
     @property
     def active(self) -> bool:
         return bool(np.any(self.mesh_efficiency < 1.0) or np.any(self.bearing_mu > 0)
                     or np.any(self.bearing_drag > 0) or np.any(self.rotor_viscous > 0)
-                    or np.any(self.rotor_coulomb > 0))
+                    or np.any(self.rotor_coulomb > 0) or self.has_reducer_loss)
 
 
 def contact_ratios(z1: float, z2: float, alpha: float, internal: bool) -> tuple[float, float]:
@@ -87,7 +94,8 @@ def build_friction(spec, joint_names, actuator_names, gs, fail) -> FrictionModel
     any_key = (any(g.friction is not None or g.efficiency is not None for g in gears.values())
                or any(j.bearing is not None and j.bearing.friction is not None
                       for j in spec.joints.values())
-               or any(a.friction is not None for a in spec.actuators.values()))
+               or any(a.friction is not None for a in spec.actuators.values())
+               or any(r.efficiency is not None for r in (spec.reducers or {}).values()))
     if not any_key:
         return None
     m = gs.count
@@ -124,8 +132,10 @@ def build_friction(spec, joint_names, actuator_names, gs, fail) -> FrictionModel
         f = spec.actuators[aname].friction
         if f is not None:
             visc[a_i], coul[a_i] = f.viscous, f.coulomb
+    red_eta = np.array([1.0 if r.efficiency is None else float(r.efficiency)
+                        for r in (spec.reducers or {}).values()], dtype=float)
     return FrictionModel(float(spec.friction_speed_scale), eta, h_v, w, d_plus, d_minus,
-                         kappa_all, mu, dia, drag, visc, coul)
+                         kappa_all, mu, dia, drag, visc, coul, red_eta)
 
 
 TYPICAL = {"mesh_mu": 0.05, "bearing_mu": 0.0015, "bearing_diameter": 0.03,

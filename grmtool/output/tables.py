@@ -75,9 +75,16 @@ def reducer_columns(r: Results) -> dict[str, np.ndarray]:
     from ..dynamics.reducers import REDUCER_FIELDS, reducer_table
     rate = r.joint_rate if r.joint_rate is not None else np.full(
         (r.samples, r.mechanism.n_joints), np.nan)
-    table = reducer_table(r.mechanism, r.reducer_torque.array, rate)
-    return {f"{name}.{key}": table[key][:, k] for k, name in enumerate(r.reducer_torque.names)
-            for key in REDUCER_FIELDS}
+    fr = r.friction
+    couple = fr.reducer_couple if fr is not None else None    # friction: lossy reducers
+    table = reducer_table(r.mechanism, r.reducer_torque.array, rate, couple)
+    out = {}
+    for k, name in enumerate(r.reducer_torque.names):
+        for key in REDUCER_FIELDS:
+            out[f"{name}.{key}"] = table[key][:, k]
+        if couple is not None and r.mechanism.friction.reducer_efficiency[k] < 1.0:
+            out[f"{name}.loss"] = table["loss"][:, k]     # W, a reducer with an efficiency
+    return out
 
 
 def check_columns(r: Results) -> dict[str, np.ndarray]:

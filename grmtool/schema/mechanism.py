@@ -271,7 +271,9 @@ class ReducerSpec(_Strict):
     (rotation of input rel. housing) = N (rotation of output rel. housing), each about its
     own joint's axis (docs/formats.md, "Reducers"). ``kind`` (``strain_wave`` or
     ``cycloidal``) sets the life exponent of ``grmtool report``; ``catalogue`` holds the
-    maker's ratings."""
+    maker's ratings; ``efficiency`` (optional, 0 < eta <= 1) the reducer's loss: the
+    input torque is the output torque / (N eta) when the input drives, times eta / N when
+    back-driven."""
 
     input: Name
     output: Name
@@ -279,6 +281,10 @@ class ReducerSpec(_Strict):
     ratio: Annotated[float, Field(allow_inf_nan=False), AfterValidator(_reducer_ratio)]
     kind: Literal["strain_wave", "cycloidal"] | None = None
     catalogue: ReducerCatalogueSpec | None = None
+    efficiency: Annotated[float, Field(allow_inf_nan=False, gt=0, le=1),
+                          AfterValidator(float)] | None = None
+    # ^ catalogue efficiency eta (0 < eta <= 1): input torque = output torque / (N eta) when
+    #   the input drives, times eta / N when back-driven (docs/theory.md section 10)
 
 
 class ActuatorSpec(_Strict):
