@@ -52,6 +52,9 @@ def _drop_unset_friction(data: dict) -> None:
     for a in (data.get("actuators") or {}).values():
         if a.get("friction", 0) is None:
             a.pop("friction")
+    for r in (data.get("reducers") or {}).values():
+        if r.get("efficiency", 0) is None:
+            r.pop("efficiency")
 
 
 def mechanism_fingerprint(spec) -> str:
