@@ -1018,6 +1018,12 @@ CASES += [
          ("momentary_peak_torque must be at least repeated_peak_torque",),
          "A catalogue whose momentary (emergency) limit is below its repeated-peak limit"
          " (the two swapped).", "Copy both limits from the catalogue again."),
+    Case("reducer-efficiency-above-one", MECH,
+         _reducer_text(("ratio: -80, kind: strain_wave,", "ratio: -80, kind: strain_wave, efficiency: 85,")),
+         "reducers.elbow_hd.efficiency", "efficiency: 85,",
+         ("Input should be less than or equal to 1, got 85",),
+         "A reducer efficiency above 1 (a percentage).", "Give the catalogue efficiency as a"
+         " fraction in (0, 1], e.g. 0.85."),
     Case("reducer-compiled-engine", CMD, lambda folder: None, "--engine", None,
          ("engine 'generated' cannot run mechanism 'reducer-arm-sized': its reducers",
           "run on the numpy engine only; use --engine numpy (or auto)"),
