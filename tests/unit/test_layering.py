@@ -138,7 +138,7 @@ def test_the_sizing_part_carries_every_sizing_key_of_the_schema():
     assert _fields(sp.ActuatorPart) - {"name"} == (set(sm.ActuatorSpec.model_fields)
                                                    - {"joint"} - dynamics_only)
     assert _fields(sp.ReducerPart) - {"name"} == (set(sm.ReducerSpec.model_fields)
-                                                  - {"input", "output", "housing", "ratio"})
+                                                  - {"input", "output", "housing", "ratio"} - dynamics_only)
     assert list(sp.SizingDefaults.keys()) == list(ss.SizingSpec.model_fields)
 
 
