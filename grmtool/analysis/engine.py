@@ -54,16 +54,6 @@ def pick_engine(mech: Mechanism, samples: int, has_load_force: bool = False,
     ``samples`` (of the whole run) pay its compile back, else "numpy" (no numba imported).
     """
     check_engine(method, engine)
-    if mech.has_friction:      # friction: the numpy engine only, this round (docs/performance.md)
-        if engine in ("generated", "compiled"):
-            from ..errors import GrmError
-            raise GrmError(f"engine '{engine}' has no friction model yet: friction runs on the"
-                           " numpy engine (use --engine auto or numpy, or --no-friction)",
-                           key="--engine")
-        return "numpy"
-    if mech.reducers.count:         # reducers: the numpy engine only (dynamics/reducers.py)
-        from ..dynamics.reducers import engine_for
-        return engine_for(mech, engine)
     if engine != "auto":
         return engine
     from ..dynamics import generated

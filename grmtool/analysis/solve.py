@@ -143,9 +143,31 @@ def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_momen
     if o is None:
         return None
     xi, speed = o["motor_torque"], o["motor_speed"]
+    friction = _friction_loads(o) if mech.has_friction else None
     return build_results(
         mech, t, "two-step", xi, speed, xi * speed, o["tangential"], o["radial"], o["axial"],
         o["joint_force"], o["joint_moment"], o["kinetic_energy"], o["potential_energy"],
         o["power_residual"], o["axial_residual"],
         # (J, n) @ (n, N), transposed: ten times faster than (N, n) @ (n, J) for small n
-        (mech.G @ theta.T).T, (mech.G @ theta_d.T).T, rates_derived, {"dynamics": elapsed})
+        (mech.G @ theta.T).T, (mech.G @ theta_d.T).T, rates_derived, {"dynamics": elapsed},
+        reducer_torque=o["reducer_torque"], friction=friction)
+
+
+def _friction_loads(o: dict):
+    """The compiled kernel's friction rows as the reference's FrictionLoads; its per-sample
+    fixed point's largest round count and last relative change (each sample's change is
+    relative to its own peak, see dynamics/emit_friction.py), and the reference's warning
+    when a sample did not converge."""
+    import warnings
+    from ..dynamics.friction import MAX_ITERATIONS, TOLERANCE, FrictionLoads
+    N = o["motor_torque"].shape[0]
+    iterations = int(o["fr_iterations"].max()) if N else 0
+    change = float(o["fr_change"].max()) if N else 0.0
+    if not change <= TOLERANCE:
+        bad = int(np.count_nonzero(~(o["fr_change"] <= TOLERANCE)))
+        warnings.warn(f"friction: the two-step fixed point did not converge in {MAX_ITERATIONS}"
+                      f" iterations at {bad} of {N} samples (last relative change {change:.3g},"
+                      f" tolerance {TOLERANCE:g})", RuntimeWarning, stacklevel=3)
+    return FrictionLoads(o["mesh_couple"], o["mesh_loss"], o["bearing_torque"],
+                         o["bearing_loss"], o["rotor_torque"], o["rotor_loss"], iterations,
+                         change, o["mesh_input"])

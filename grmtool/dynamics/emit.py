@@ -38,7 +38,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .emit_loads import mesh_forces, motors_and_power, reactions, step1, subtree_wrenches
+from .emit_friction import fixed_point
+from .emit_loads import (mesh_forces, motors_and_power, reactions, reducer_couples, solve_blocks,
+                         step1, step1_rhs, subtree_wrenches)
 from .emit_motion import TRIG_LIMIT, end_effector_load, forward_pass, joint_inputs, kept, sincos_lines
 from .symbolic import Sym, Writer, s as src
 
@@ -72,12 +74,20 @@ def kernel_source(fm, rows, has_lf: bool, has_lm: bool, stop: int = 3,
     end_effector_load(w, fm, s, has_lf, has_lm)
     if stop == 1:
         return _module(w, kept(fm, s, rows))
+    if stop == 3 and int(fm.fr_on[0]):          # friction: the fixed point per sample
+        rhs0 = step1_rhs(w, fm, s)
+        xs, s_fin, out, power_loss = fixed_point(w, fm, s, rhs0, solve_blocks(w, fm, rhs0),
+                                                 rate, rows)
+        out += motors_and_power(fm, s_fin, xs, rate, rows, power_loss)
+        out += reactions(w, fm, s_fin, xs, rows)
+        return _module(w, out)
     x = step1(w, fm, s)
     if stop == 2:
         return _module(w, kept(fm, s, rows)
                        + [(rows["tangential"] + u, x[u]) for u in range(m)]
-                       + [(rows["motor_torque"] + a, x[m + a]) for a in range(len(x) - m)])
+                       + [(rows["motor_torque"] + a, x[m + a]) for a in range(len(fm.act_joint))])
     out = mesh_forces(w, fm, s, x, rows)
+    out += reducer_couples(w, fm, s, x, rows)
     subtree_wrenches(w, fm, s)
     out += motors_and_power(fm, s, x, rate, rows)
     out += reactions(w, fm, s, x, rows)
@@ -123,7 +133,11 @@ def output_rows(mech) -> dict[str, int]:
     sizes = [("motor_torque", na), ("motor_speed", na), ("tangential", m), ("radial", m),
              ("axial", m), ("joint_force", 3 * J), ("joint_moment", 2 * J),
              ("kinetic_energy", 1), ("potential_energy", 1), ("power_residual", 1),
-             ("axial_residual", 1)]
+             ("axial_residual", 1), ("reducer_torque", mech.reducers.count)]
+    na_f, m_f, J_f, one = ((na, m, J, 1) if mech.has_friction else (0, 0, 0, 0))
+    sizes += [("mesh_couple", m_f), ("mesh_loss", m_f), ("mesh_input", m_f),
+              ("bearing_torque", J_f), ("bearing_loss", J_f), ("rotor_torque", na_f),
+              ("rotor_loss", na_f), ("fr_iterations", one), ("fr_change", one)]
     rows, r = {}, 0
     for name, k in sizes:
         rows[name] = r

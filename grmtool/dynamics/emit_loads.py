@@ -11,7 +11,12 @@ from .symbolic import Sym, Writer, add, col, cross, dot, matvec, mul, s as src, 
 
 
 def step1(w: Writer, fm, s: Links) -> dict[int, Sym]:
-    """Step 1. Returns the unknowns: tangential forces, then actuator torques."""
+    """Step 1. Returns the unknowns: tangential forces, actuator torques, reducer torques."""
+    return solve_blocks(w, fm, step1_rhs(w, fm, s))
+
+
+def step1_rhs(w: Writer, fm, s: Links) -> list[Sym]:
+    """Per joint, the moment about its axis of its subtree's wrench."""
     L = fm.parent.shape[0]
     T = {i: list(s.F[i]) + list(s.M[i]) for i in range(L)}
     for i in range(L - 1, 0, -1):
@@ -26,6 +31,11 @@ def step1(w: Writer, fm, s: Links) -> dict[int, Sym]:
         qf = cross(q, T[i][:3])
         mm = [sub(T[i][3 + k], qf[k]) for k in range(3)]
         rhs.append(w.let(dot(z, mm), f"rhs{j}"))
+    return rhs
+
+
+def solve_blocks(w: Writer, fm, rhs: list[Sym]) -> dict[int, Sym]:
+    """The step-1 unknowns from the right-hand sides, block by block in the solve order."""
     x: dict[int, Sym] = {}
     ptr, eq, unk = fm.blk_ptr, fm.blk_eq, fm.blk_unk
     for b in range(ptr.shape[0] - 1):
@@ -73,6 +83,30 @@ def mesh_forces(w: Writer, fm, s: Links, x, rows) -> list[tuple[int, Sym]]:
     return out
 
 
+def reducer_couples(w: Writer, fm, s: Links, x, rows) -> list[tuple[int, Sym]]:
+    """Each reducer's torques (pure couples, no force) off its output, input and housing
+    links' moments, as :func:`.reducers.apply_torques`: with R_h the housing's world
+    rotation, tau R_h u_out on the output, tau (-1/N) R_h u_in on the input, tau R_h c_h on
+    the housing; tau is the step-1 unknown after the tangential forces and the motor
+    torques. The reducer-torque outputs."""
+    base = fm.gear_c.shape[0] + fm.act_joint.shape[0]
+    out = []
+    for r in range(fm.red_in.shape[0]):
+        tau = x[base + r]
+        Rh = s.R[int(fm.red_h[r])]
+        c_in = w.const(fm.red_c_in[r])
+        on_out = w.lets(matvec(Rh, w.consts(fm.red_u_out[r])), "ro")
+        on_in = w.lets([mul(c_in, v) for v in matvec(Rh, w.consts(fm.red_u_in[r]))], "ri")
+        on_h = w.lets(matvec(Rh, w.consts(fm.red_c_h[r])), "rh")
+        for link, on in ((int(fm.red_out[r]), on_out), (int(fm.red_in[r]), on_in),
+                         (int(fm.red_h[r]), on_h)):
+            if link != 0:
+                s.M[link] = w.lets([sub(s.M[link][k], mul(tau, on[k])) for k in range(3)],
+                                   f"M{link}")
+        out.append((rows["reducer_torque"] + r, tau))
+    return out
+
+
 def subtree_wrenches(w: Writer, fm, s: Links) -> None:
     """Each link's wrench becomes that of its subtree, leaves first."""
     for i in range(fm.parent.shape[0] - 1, 0, -1):
@@ -82,8 +116,9 @@ def subtree_wrenches(w: Writer, fm, s: Links) -> None:
             s.M[p] = w.lets(vadd(s.M[p], s.M[i]), f"M{p}")
 
 
-def motors_and_power(fm, s: Links, x, rate, rows) -> list[tuple[int, Sym]]:
-    """Motor torques and speeds, the energies and the power residual."""
+def motors_and_power(fm, s: Links, x, rate, rows, power_loss: Sym = 0.0) -> list[tuple[int, Sym]]:
+    """Motor torques and speeds, the energies and the power residual (less the friction
+    loss power ``power_loss``)."""
     m = fm.gear_c.shape[0]
     out = []
     pw: Sym = 0.0
@@ -92,7 +127,23 @@ def motors_and_power(fm, s: Links, x, rate, rows) -> list[tuple[int, Sym]]:
         out += [(rows["motor_torque"] + a_, xi), (rows["motor_speed"] + a_, sp)]
         pw = add(pw, mul(xi, sp))
     return out + [(rows["kinetic_energy"], s.E[0]), (rows["potential_energy"], s.E[1]),
-                  (rows["power_residual"], sub(add(pw, s.E[3]), s.E[2]))]
+                  (rows["power_residual"], sub(sub(add(pw, s.E[3]), s.E[2]), power_loss))]
+
+
+def joint_reaction(w: Writer, fm, s: Links, j: int) -> list[Sym]:
+    """Joint j's reaction from the subtree wrench of its child, in its bearing frame:
+    force x, y, z and moment x, y, z about the bearing centre (expressions, not named)."""
+    i = j + 1
+    off = w.const(fm.bearing_offset[j])
+    a = joint_frame(fm, i)
+    z = col(s.R[a], 2)
+    xv = col(s.R[i], 0)
+    y = w.lets(cross(z, xv), "y") if i <= fm.n else col(s.R[i], 1)
+    bp = w.lets([add(s.O[a][k], mul(off, z[k])) for k in range(3)], "bp")
+    f = s.F[i]
+    bf = cross(bp, f)
+    mm = w.lets([sub(s.M[i][k], bf[k]) for k in range(3)], "jm")
+    return [dot(xv, f), dot(y, f), dot(z, f), dot(xv, mm), dot(y, mm), dot(z, mm)]
 
 
 def reactions(w: Writer, fm, s: Links, x, rows) -> list[tuple[int, Sym]]:
@@ -102,21 +153,12 @@ def reactions(w: Writer, fm, s: Links, x, rows) -> list[tuple[int, Sym]]:
     out = []
     axres: Sym = 0.0
     for j in range(fm.parent.shape[0] - 1):
-        i = j + 1
-        off, aj = w.const(fm.bearing_offset[j]), int(fm.joint_act[j])
-        a = joint_frame(fm, i)
-        z = col(s.R[a], 2)
-        xv = col(s.R[i], 0)
-        y = w.lets(cross(z, xv), "y") if i <= fm.n else col(s.R[i], 1)
-        bp = w.lets([add(s.O[a][k], mul(off, z[k])) for k in range(3)], "bp")
-        f = s.F[i]
-        bf = cross(bp, f)
-        mm = w.lets([sub(s.M[i][k], bf[k]) for k in range(3)], "jm")
+        aj = int(fm.joint_act[j])
+        fx, fy, fz, mx, my, nz = joint_reaction(w, fm, s, j)
         r0 = rows["joint_force"] + 3 * j
-        out += [(r0, dot(xv, f)), (r0 + 1, dot(y, f)), (r0 + 2, dot(z, f))]
+        out += [(r0, fx), (r0 + 1, fy), (r0 + 2, fz)]
         r1 = rows["joint_moment"] + 2 * j
-        out += [(r1, dot(xv, mm)), (r1 + 1, dot(y, mm))]
-        nz = dot(z, mm)
+        out += [(r1, mx), (r1 + 1, my)]
         if aj >= 0:
             nz = sub(nz, x[m + aj])
         nz = w.let(nz, "nz")

@@ -49,6 +49,27 @@ class FastModel:
     load_force: np.ndarray
     load_moment: np.ndarray
     load_point: np.ndarray
+    red_in: np.ndarray       # (r,) reducers: input, output, housing links
+    red_out: np.ndarray
+    red_h: np.ndarray
+    red_u_out: np.ndarray    # (r, 3) output axis, housing frame
+    red_u_in: np.ndarray     # (r, 3) input axis, housing frame
+    red_c_in: np.ndarray     # (r,) input torque per unit output torque, -1/N
+    red_c_h: np.ndarray      # (r, 3) housing torque per unit output torque, housing frame
+    fr_on: np.ndarray        # (1,) 1 when the model has friction (then the fields below)
+    fr_ws: np.ndarray        # (1,) omega_s, speed scale of the regularisation tanh(w / omega_s)
+    fr_loss: np.ndarray      # (m,) 1 - eta per pair (0: lossless, left out)
+    fr_w: np.ndarray         # (m, 3) couple direction w in the mesh frame
+    fr_dplus: np.ndarray     # (m,) D+ (k drives j)
+    fr_dminus: np.ndarray    # (m,) D- (j drives k)
+    fr_kappa: np.ndarray     # (m,) loss power = -c omega_jc kappa
+    fr_radius: np.ndarray    # (m,) r_j
+    fr_rot_j: np.ndarray     # (m, J) omega_jc = rot_j . joint rates
+    fr_mu: np.ndarray        # (J,) bearing friction coefficient
+    fr_dia: np.ndarray       # (J,) bearing diameter d
+    fr_drag: np.ndarray      # (J,) drag torque
+    fr_visc: np.ndarray      # (n_act,) rotor viscous b
+    fr_coul: np.ndarray      # (n_act,) rotor Coulomb tau_c
 
 
 def fast_model(mech) -> FastModel:
@@ -69,7 +90,8 @@ def fast_model(mech) -> FastModel:
         kptr.append(len(kun))
         kco += list(np.asarray(b.coupling).ravel())
         kcp.append(len(kco))
-    gs = mech.gears
+    gs, rs = mech.gears, mech.reducers
+    c_in, c_h = rs.torque_coefficients()
     f = lambda a, dt=np.float64: np.require(np.asarray(a, dtype=dt), requirements=["C", "W"])
     i64 = np.int64
     return FastModel(
@@ -85,7 +107,30 @@ def fast_model(mech) -> FastModel:
         blk_inv_ptr=f(iptr, i64), blk_inv=f(inv), kn_ptr=f(kptr, i64), kn_unk=f(kun, i64),
         kn_coef_ptr=f(kcp, i64), kn_coef=f(kco), gravity=f(mech.gravity),
         load_force=f(mech.load_force), load_moment=f(mech.load_moment),
-        load_point=f(mech.load_point))
+        load_point=f(mech.load_point), red_in=f(rs.link_in, i64), red_out=f(rs.link_out, i64),
+        red_h=f(rs.housing, i64), red_u_out=f(rs.axis_out_in_housing.reshape(-1, 3)),
+        red_u_in=f(rs.axis_in_in_housing.reshape(-1, 3)), red_c_in=f(c_in),
+        red_c_h=f(np.reshape(c_h, (-1, 3))), **_friction_fields(mech, f))
+
+
+def _friction_fields(mech, f) -> dict:
+    """The friction constants (zeros and ``fr_on = 0`` without friction)."""
+    m, J, na = mech.gears.count, mech.n_joints, mech.n_actuators
+    fr = mech.friction if mech.has_friction else None
+    if fr is None:
+        z = lambda *shape: f(np.zeros(shape))
+        return dict(fr_on=f([0], np.int64), fr_ws=z(1), fr_loss=z(m), fr_w=z(m, 3),
+                    fr_dplus=z(m), fr_dminus=z(m), fr_kappa=z(m), fr_radius=z(m),
+                    fr_rot_j=z(m, J), fr_mu=z(J), fr_dia=z(J), fr_drag=z(J), fr_visc=z(na),
+                    fr_coul=z(na))
+    gs = mech.gears
+    return dict(fr_on=f([1], np.int64), fr_ws=f([fr.speed_scale]),
+                fr_loss=f(1.0 - fr.mesh_efficiency), fr_w=f(fr.couple_dir.reshape(m, 3)),
+                fr_dplus=f(fr.mesh_d_plus), fr_dminus=f(fr.mesh_d_minus),
+                fr_kappa=f(fr.mesh_kappa), fr_radius=f(gs.radius_j),
+                fr_rot_j=f(np.reshape(gs.rotation_j, (m, J))), fr_mu=f(fr.bearing_mu),
+                fr_dia=f(fr.bearing_diameter), fr_drag=f(fr.bearing_drag),
+                fr_visc=f(fr.rotor_viscous), fr_coul=f(fr.rotor_coulomb))
 
 
 def _per_mechanism(store: dict, mech) -> dict:
@@ -119,7 +164,8 @@ def _float_fields() -> tuple[str, ...]:
 
 
 _INT_FIELDS = ("parent", "act_joint", "joint_act", "gear_c", "gear_j", "gear_k", "blk_ptr",
-               "blk_eq", "blk_unk", "blk_inv_ptr", "kn_ptr", "kn_unk", "kn_coef_ptr")
+               "blk_eq", "blk_unk", "blk_inv_ptr", "kn_ptr", "kn_unk", "kn_coef_ptr",
+               "red_in", "red_out", "red_h", "fr_on")
 
 
 def pattern(c: np.ndarray) -> np.ndarray:

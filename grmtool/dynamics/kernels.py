@@ -90,6 +90,13 @@ def new_outputs(mech, N: int, prefault: bool = True) -> dict:
     out["joint_moment"] = part("joint_moment", 2 * J).reshape(J, 2, N).transpose(2, 0, 1)
     for name in ("kinetic_energy", "potential_energy", "power_residual", "axial_residual"):
         out[name] = O[rows[name]]
+    out["reducer_torque"] = part("reducer_torque", mech.reducers.count).T
+    if mech.has_friction:           # the friction outputs (dynamics/emit_friction.py)
+        for name, k in (("mesh_couple", m), ("mesh_loss", m), ("mesh_input", m),
+                        ("bearing_torque", J), ("bearing_loss", J), ("rotor_torque", na),
+                        ("rotor_loss", na)):
+            out[name] = part(name, k).T
+        out["fr_iterations"], out["fr_change"] = O[rows["fr_iterations"]], O[rows["fr_change"]]
     out["_O"] = O
     return out
 

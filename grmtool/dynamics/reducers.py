@@ -51,13 +51,3 @@ def reducer_table(mech: Mechanism, tau: np.ndarray, joint_rate: np.ndarray) -> d
             "output_speed": joint_rate @ rs.rotation_out.T,
             "housing_torque": tau * housing_factor}
 
-
-def engine_for(mech: Mechanism, engine: str) -> str:
-    """The engine a mechanism with reducers runs on: the numpy reference (the compiled
-    kernels have no reducer yet); an explicitly requested compiled engine is an error."""
-    if engine in ("generated", "compiled"):
-        from ..errors import GrmError
-        raise GrmError(f"engine '{engine}' cannot run mechanism '{mech.name}': its reducers"
-                       f" ({', '.join(mech.reducers.names)}) run on the numpy engine only; use"
-                       " --engine numpy (or auto)", key="--engine")
-    return "numpy"

@@ -48,6 +48,7 @@ class Writer:
         self.lines: list[str] = []
         self.count = 0
         self.values: list[float] = []      # argument mode: C, in the order of the names
+        self.pad = ""                      # indentation of the lines (inside a loop)
 
     def let(self, e: Sym, hint: str = "v") -> Sym:
         """A name for expression ``e`` (constants and names are returned as they are)."""
@@ -55,7 +56,7 @@ class Writer:
             return e
         self.count += 1
         name = f"{hint}_{self.count}"
-        self.lines.append(f"{name} = {e}")
+        self.lines.append(f"{self.pad}{name} = {e}")
         return name
 
     def lets(self, es, hint: str = "v") -> list[Sym]:

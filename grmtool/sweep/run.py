@@ -182,25 +182,12 @@ def without_friction(plan: "SweepPlan") -> "SweepPlan":
                    fingerprint=plan.fingerprint + ":no-friction")
 
 
-def _base_has_friction(base: dict) -> bool:
-    """True when the base mechanism's data gives any friction (runs on numpy this round)."""
-    def has(d, *keys):
-        return isinstance(d, dict) and any(d.get(k) is not None for k in keys)
-    return (any(has(g, "friction", "efficiency") for g in (base.get("gears") or {}).values())
-            or any(has(j.get("bearing") if isinstance(j, dict) else None, "friction")
-                   for j in (base.get("joints") or {}).values())
-            or any(has(a, "friction") for a in (base.get("actuators") or {}).values()))
-
-
 def _variant_engine(engine: str, mech=None) -> str:
     """The inverse-dynamics engine of a variant: "auto" is the topology kernel in a sweep,
     since every variant is a new mechanism, for which a generated kernel would first be
-    compiled (seconds), while the variants of one topology share one kernel; a variant
-    with friction or reducers runs on numpy."""
+    compiled (seconds), while the variants of one topology share one kernel."""
     if engine != "auto":
         return engine
-    if mech is not None and (mech.has_friction or mech.reducers.count):  # numpy this round
-        return "numpy"
     from ..dynamics.fast import HAVE_NUMBA
     return "compiled" if HAVE_NUMBA else "numpy"
 
@@ -345,9 +332,7 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, scheduler: str | None = None,
     done = set() if folder.fresh else folder.done_ids()
     todo = [v for v in plan.variants if v.id not in done]
     samples = len(todo) * sum(int(t.t.shape[0]) for _, t in plan.context.trajectories)
-    chosen = ("numpy" if engine == "auto" and (_base_has_friction(plan.context.base)  # friction
-                                               or plan.mechanism.reducers.count)  # reducers
-              else sweep_engine(engine, samples, plan.mechanism))
+    chosen = sweep_engine(engine, samples, plan.mechanism)
     plan = replace(plan, context=with_engine(plan.context, chosen))
     outcome = SweepOutcome(total=plan.n, skipped=plan.n - len(todo), ran=0, rows=[],
                            folder=folder)

@@ -1,6 +1,7 @@
 """Friction through the commands: analyze writes the loss columns and summary, its power
 residual stays ~0, --no-friction gives the frictionless files; report sizes from the lossy
-torques (or the frictionless ones with --no-friction); a compiled engine is refused."""
+torques (or the frictionless ones with --no-friction); both compiled engines give the
+numpy engine's tables and summary."""
 from __future__ import annotations
 
 import csv
@@ -11,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cli_helpers import ROOT, error_line, ok, run, short_trajectory
+from cli_helpers import ROOT, ok, run, short_trajectory
 
 sys.path.insert(0, str(ROOT / "tests" / "sizing"))
 from test_report_cli import ROTARY  # noqa: E402
@@ -80,15 +81,34 @@ def test_friction_model_is_immutable():
             getattr(fm, name)[0] = 0.0
 
 
-def test_compiled_engine_refused(tmp_path):
+def test_compiled_engines_equal_numpy(tmp_path):
+    """Friction runs in both compiled kernels: the same tables (every column, the loss
+    columns included, 1e-12 of each column's peak) and the same summary "friction"."""
     traj = short_trajectory(BENDIX, tmp_path)
+    outs = {}
+    for engine in ("numpy", "generated", "compiled"):
+        outs[engine] = tmp_path / engine
+        ok("analyze", FRICTION, traj, "--out", outs[engine], "--no-plots", "--no-spectra",
+           "--engine", engine)
     for engine in ("generated", "compiled"):
-        line = error_line(run("analyze", FRICTION, traj, "--out", tmp_path / engine,
-                              "--engine", engine))
-        assert "friction runs on the numpy engine" in line
-        assert not (tmp_path / engine).exists()
-    ok("analyze", FRICTION, traj, "--out", tmp_path / "gen-off", "--no-plots", "--no-spectra",
-       "--no-friction", "--engine", "numpy")
+        for name in ("actuators.csv", "gears.csv", "bearings.csv", "checks.csv"):
+            head, got = table(outs[engine] / name)
+            head_ref, want = table(outs["numpy"] / name)
+            assert head == head_ref, name
+            scale = np.maximum(np.abs(want).max(axis=0), 1e-300)
+            err = np.abs(got - want).max(axis=0) / scale
+            # checks.csv's power residual is round-off (~1e-15 of the motor power)
+            keep = [i for i, h in enumerate(head) if "residual" not in h]
+            assert err[keep].max() <= 1e-12, (engine, name, head[int(np.argmax(err))])
+        fr = json.loads((outs[engine] / "summary.json").read_text())["friction"]
+        ref = json.loads((outs["numpy"] / "summary.json").read_text())["friction"]
+        for pair, v in ref["gear_pairs"].items():
+            assert fr["gear_pairs"][pair]["mean_efficiency"] == pytest.approx(
+                v["mean_efficiency"], rel=1e-12, abs=1e-14), pair
+        for act, v in ref["lines"].items():
+            assert fr["lines"][act]["mean_efficiency"] == pytest.approx(
+                v["mean_efficiency"], rel=1e-12), act
+        assert fr["fixed_point"]["relative_change"] <= 1e-12
 
 
 def test_report_uses_lossy_torques(tmp_path):
@@ -117,7 +137,7 @@ def test_report_uses_lossy_torques(tmp_path):
 
 
 def test_sweep_with_and_without_friction(tmp_path):
-    """A sweep of a mechanism with friction runs on numpy under --engine auto and gives the
+    """A sweep of a mechanism with friction (the topology kernel under --engine auto) gives the
     lossy metrics; --no-friction gives the frictionless file's."""
     paper = (ROOT / "mechanisms" / "paper-3dof.yaml").read_text()
     lossy = paper.replace("carrier: base,   contact: [-0.08, 0, -0.05],  pressure_angle: 20}",

@@ -220,17 +220,6 @@ def test_unreachable_efficiency_is_refused():
         parse_spec(data, None, "x.yaml")
 
 
-def test_compiled_engine_refused_with_friction():
-    from grmtool.errors import GrmError
-    mech = spur(0.95)
-    q = np.zeros((3, 1))
-    for engine in ("generated", "compiled"):
-        with pytest.raises(GrmError, match="numpy engine"):
-            inverse_dynamics(mech, q, q, q, engine=engine)
-    assert inverse_dynamics(mech, q, q, q).friction is not None          # auto: numpy
-    assert inverse_dynamics(mech.without_friction(), q, q, q).friction is None
-
-
 @pytest.mark.parametrize("path", SHIPPED, ids=lambda p: p.stem)
 def test_each_mesh_passes_eta_of_its_input(path):
     """Spur, internal and bevel pairs alike: where the power through a mesh is clearly

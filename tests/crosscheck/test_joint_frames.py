@@ -44,8 +44,6 @@ def test_origin_axis_rewrite_gives_same_results(path, engine):
     m_dh = compile_mechanism(parse_spec(raw))
     m_ax = compile_mechanism(parse_spec(new))
     np.testing.assert_allclose(m_ax.A, m_dh.A, rtol=0, atol=1e-12)
-    if engine == "compiled" and m_dh.reducers.count:   # engine policy: numpy only
-        pytest.skip("the compiled kernels have no reducers yet (numpy engine only)")
     rng = np.random.default_rng(7)
     theta, theta_d, theta_dd = random_motion(rng, 40, m_dh.n_primary)
     r_dh = grmtool.inverse_dynamics(m_dh, theta, theta_d, theta_dd, engine=engine)

@@ -745,17 +745,6 @@ CASES: list[Case] = [
          "Drop --engine, or use --engine numpy.",
          args=_cmd("analyze", PAPER, "{good}", "--out", "{out}", "--method", "simultaneous",
                    "--engine", "generated")),
-    Case("engine-without-friction", CMD, lambda folder: None, "--engine", None,
-         ("engine 'generated' has no friction model yet", "friction runs on the numpy engine"),
-         "A compiled engine asked for a mechanism with friction (meshes, bearings or rotors):"
-         " friction runs on the numpy engine this round.",
-         "Drop --engine (auto takes numpy), or use --engine numpy, or --no-friction.",
-         args=lambda folder, made: [
-             "analyze", _write(folder / "friction.yaml", mutate(P, (
-                 "carrier: base,   contact: [-0.08, 0, -0.05],  pressure_angle: 20}",
-                 "carrier: base,   contact: [-0.08, 0, -0.05],  pressure_angle: 20,"
-                 " efficiency: 0.98}"))),
-             good_trajectory(folder), "--out", folder / "out", "--engine", "generated"]),
     Case("missing-out", CMD, lambda folder: None, None, None, ("Missing option '--out'",),
          "A required option is missing.", "See `grmtool analyze --help`.",
          args=_cmd("analyze", PAPER, "{good}")),
@@ -1018,13 +1007,6 @@ CASES += [
          ("momentary_peak_torque must be at least repeated_peak_torque",),
          "A catalogue whose momentary (emergency) limit is below its repeated-peak limit"
          " (the two swapped).", "Copy both limits from the catalogue again."),
-    Case("reducer-compiled-engine", CMD, lambda folder: None, "--engine", None,
-         ("engine 'generated' cannot run mechanism 'reducer-arm-sized': its reducers",
-          "run on the numpy engine only; use --engine numpy (or auto)"),
-         "A compiled engine asked for a mechanism with reducers; the compiled kernels have no"
-         " reducer yet.", "Drop --engine, or use --engine numpy.",
-         args=_cmd("analyze", REDUCER_ARM, str(PAPER.parent / "reducer-arm-pick.csv"), "--out",
-                   "{out}", "--engine", "generated")),
 ]
 
 

@@ -12,10 +12,12 @@ Tolerances as in test_random_mechanisms.py.
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import yaml
 from hypothesis import assume, given, strategies as st
 
 import grmtool
+from grmtool.dynamics.fast import HAVE_NUMBA
 
 from .conftest import budget
 from .oracle import build_tree, static_torques, tree_kinematics, tree_motor_torques
@@ -94,3 +96,32 @@ def test_reducers_against_the_spanning_tree(case, data, workdir):
         err = np.abs(A @ rest.motor_torque.array[s] - tau).max()
         margin("reducers: statics", err / (1e-8 * E))
         assert err <= 1e-8 * E, yaml.safe_dump(case.raw, sort_keys=False)
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+@budget(6)                                  # each example compiles two kernels (seconds)
+@given(case=mechanisms(max_n=3, reducers=True), data=st.data())
+def test_reducers_compiled_kernels_equal_numpy(case, data, workdir):
+    """Both compiled kernels (generated: constants as literals; topology: constants as an
+    argument) against the numpy reference with reducers, every output and the reducers'
+    output torques, 1e-12 of each group's peak (at least 1)."""
+    _with_reducer(case)
+    _record("reducers_compiled_vs_numpy", case)
+    mech = load(case, workdir)
+    theta, theta_d, theta_dd = data.draw(motions(mech.n_primary), label="motion")
+    lf, lm = _extra_load(data, len(theta))
+    run = lambda engine: grmtool.inverse_dynamics(mech, theta, theta_d, theta_dd,
+                                                  load_force=lf, load_moment=lm, engine=engine)
+    ref = run("numpy")
+    want = _all_outputs(ref)
+    want.update(power_residual=ref.power_residual, axial_residual=ref.axial_residual)
+    for engine in ("generated", "compiled"):
+        res = run(engine)
+        got = _all_outputs(res)
+        got.update(power_residual=res.power_residual, axial_residual=res.axial_residual)
+        for key, y in want.items():
+            scale = max(float(np.abs(y).max(initial=0.0)), 1.0)
+            err = float(np.abs(got[key] - y).max(initial=0.0))
+            margin(f"reducers: {engine} vs numpy", err / (1e-12 * scale))
+            assert err <= 1e-12 * scale, (engine, key, err / scale,
+                                          yaml.safe_dump(case.raw, sort_keys=False))

@@ -33,8 +33,6 @@ def _arrays(r):
 @pytest.mark.parametrize("path", MECHS, ids=lambda p: p.stem)
 def test_compiled_equals_numpy(path):
     mech = grmtool.load_mechanism(path)
-    if mech.reducers.count:      # engine policy: reducers run on the numpy engine only
-        pytest.skip("the compiled kernels have no reducers yet (numpy engine only)")
     rng = np.random.default_rng(7)
     N = 293
     q, qd, qdd = rng.normal(size=(3, N, mech.n_primary))

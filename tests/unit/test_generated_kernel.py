@@ -56,8 +56,6 @@ def _close(a: dict, b: dict, rel: float) -> None:
 @pytest.mark.parametrize("path", MECHS, ids=lambda p: p.stem)
 def test_generated_equals_numpy_and_topology(path, loads):
     mech = grmtool.load_mechanism(path)
-    if mech.reducers.count:      # engine policy: reducers run on the numpy engine only
-        pytest.skip("the compiled kernels have no reducers yet (numpy engine only)")
     q, qd, qdd, lf, lm = _motion(mech, 301, loads=loads)
     gen = generated.two_step_generated(mech, q, qd, qdd, lf, lm)
     assert gen is not None

@@ -1,0 +1,243 @@
+"""The generated kernels' friction stage (see :mod:`.emit`; the laws of
+:mod:`.friction`, docs/theory.md section 10): after the frictionless step 1 and step 2,
+each sample iterates both steps to its own fixed point, inside the sample loop.
+
+Per round (as :func:`.two_step.two_step_with_friction`): the mesh couples ``c`` from the
+tangential forces of the previous round, the bearing friction from its joint-frame
+reactions (rotor friction and drag do not depend on the loads: computed once), the
+friction moments on the links, step 1 with ``rhs = rhs0 - axis . (subtree sum of the
+friction moments)`` (the same block inverses) and step 2 with the link moments less the
+friction moments. The round ends the iteration when
+``max|delta| <= TOLERANCE * max|new|`` for the tangential forces and for the other
+unknowns (motor and reducer torques) of this sample: the reference's criterion is the
+same change relative to the peak over *all* samples, which a sample's own peak never
+exceeds, so a sample stops no earlier than the reference would (at most
+:data:`.friction.MAX_ITERATIONS` rounds; the samples that did not converge keep their
+last change above the tolerance, which the caller reports).
+
+Constants: only those of :class:`.fastmodel.FastModel` (``fr_*``), through
+:meth:`.symbolic.Writer.const`; a lossless pair (1 - eta = 0), a joint without bearing
+friction, an actuator without rotor friction write no code (their pattern is 0).
+"""
+from __future__ import annotations
+
+from dataclasses import replace
+
+from .emit_loads import joint_reaction, mesh_forces, reducer_couples, solve_blocks, subtree_wrenches
+from .emit_motion import Links, joint_frame
+from .friction import MAX_ITERATIONS, TOLERANCE  # noqa: F401
+
+# a sample stops when its unknowns change by less than this (relative to its own peak)
+SAMPLE_TOLERANCE = 1e-13
+from .symbolic import Sym, Writer, add, col, dot, matvec, mul, s as src, sub, total
+
+BIG = "1e-300"
+
+
+def _assign(w: Writer, name: str, e: Sym) -> str:
+    w.lines.append(f"{w.pad}{name} = {src(e)}")
+    return name
+
+
+def _div(a: Sym, b: Sym) -> Sym:
+    if isinstance(a, float) and a == 0.0:
+        return 0.0
+    return f"({src(a)} / {src(b)})"
+
+
+class FrictionStage:
+    """The constant parts of the friction model and the state carried between rounds."""
+
+    def __init__(self, w: Writer, fm, s: Links, rate):
+        self.w, self.fm, self.rate = w, fm, rate
+        m, J = fm.gear_c.shape[0], fm.parent.shape[0] - 1
+        ws = w.const(fm.fr_ws[0])
+        self.lossy = [u for u in range(m) if float(fm.fr_loss[u]) != 0.0]
+        self.mu_joints = [j for j in range(J) if float(fm.fr_mu[j]) != 0.0]
+        self.fr_joints = [j for j in range(J) if j in self.mu_joints or float(fm.fr_drag[j]) != 0.0]
+        acts = range(fm.act_joint.shape[0])
+        self.rotor_acts = [a for a in acts if float(fm.fr_visc[a]) != 0.0
+                           or float(fm.fr_coul[a]) != 0.0]
+        self.axis = {j: col(s.R[joint_frame(fm, j + 1)], 2) for j in range(J)}
+        # omega_jc (every pair: the mesh input power needs it) and the world direction of w
+        self.omega = {u: w.let(total(0.0, *(mul(w.const(fm.fr_rot_j[u, j]), rate[j])
+                                            for j in range(J))), "wjc") for u in range(m)}
+        self.tanh_w = {u: w.let(f"np.tanh({src(_div(self.omega[u], ws))})", "thw")
+                       for u in self.lossy}
+        self.w_world = {}
+        for u in self.lossy:
+            C = s.R[int(fm.gear_c[u])]
+            wm = w.lets(matvec(w.consts(fm.mesh_rot[u]), w.consts(fm.fr_w[u])), "wm")
+            self.w_world[u] = w.lets(matvec(C, wm), "ww")
+        need_reg = set(self.fr_joints) | {int(fm.act_joint[a]) for a in self.rotor_acts}
+        self.reg = {j: w.let(f"np.tanh({src(_div(rate[j], ws))})", "reg") for j in sorted(need_reg)}
+        self.rotor = {}
+        for a in self.rotor_acts:
+            ja = int(fm.act_joint[a])
+            v = add(mul(w.const(fm.fr_visc[a]), rate[ja]), mul(w.const(fm.fr_coul[a]), self.reg[ja]))
+            self.rotor[a] = w.let(f"(-{src(v)})", "rot")
+
+    # ------------------------------------------------------------------ one round's terms
+    def couples(self, t: dict[int, Sym]) -> dict[int, Sym]:
+        w, fm = self.w, self.fm
+        out = {}
+        for u in self.lossy:
+            sg = w.let(f"(np.sign({src(t[u])}) * {self.tanh_w[u]})", "sg")
+            fac = add(_div(mul(0.5, add(1.0, sg)), w.const(fm.fr_dplus[u])),
+                      _div(mul(0.5, sub(1.0, sg)), w.const(fm.fr_dminus[u])))
+            c = mul(mul(mul(f"(-{sg})", w.const(fm.fr_radius[u])), t[u]), w.const(fm.fr_loss[u]))
+            out[u] = w.let(mul(c, w.let(fac, "fac")), "cf")
+        return out
+
+    def bearings(self, floc: dict[int, list[Sym]]) -> dict[int, Sym]:
+        """Bearing friction moment of parent on child (axial), per joint with friction."""
+        w, fm = self.w, self.fm
+        out = {}
+        for j in self.fr_joints:
+            d = w.const(fm.fr_dia[j])
+            size: Sym = w.const(fm.fr_drag[j])
+            if j in self.mu_joints:
+                fx, fy, fz, mx, my = floc[j]
+                P = add(add(f"np.hypot({src(fx)}, {src(fy)})", f"abs({src(fz)})"),
+                        _div(mul(2.0, f"np.hypot({src(mx)}, {src(my)})"), d))
+                size = add(_div(mul(mul(w.const(fm.fr_mu[j]), w.let(P, "P")), d), 2.0), size)
+            out[j] = w.let(mul(f"(-{src(size)})", self.reg[j]), "bj")
+        return out
+
+    def moments(self, c: dict[int, Sym], bearing: dict[int, Sym]) -> dict[int, list[Sym]]:
+        """Per link, the friction moments on it (world), as :func:`.friction.friction_moments`."""
+        w, fm = self.w, self.fm
+        L = fm.parent.shape[0]
+        out: dict[int, list[Sym]] = {i: [0.0, 0.0, 0.0] for i in range(L)}
+        for u in self.lossy:
+            cw = w.lets([mul(c[u], x) for x in self.w_world[u]], "cw")
+            j, k = int(fm.gear_j[u]), int(fm.gear_k[u])
+            out[j] = [add(a, b) for a, b in zip(out[j], cw)]
+            out[k] = [sub(a, b) for a, b in zip(out[k], cw)]
+        for j in range(L - 1):
+            a_ = int(fm.joint_act[j])
+            axial: Sym = bearing.get(j, 0.0)
+            if a_ >= 0 and a_ in self.rotor:
+                axial = add(axial, self.rotor[a_])
+            if isinstance(axial, float) and axial == 0.0:
+                continue
+            am = w.lets([mul(axial, x) for x in self.axis[j]], "am")
+            p = int(fm.parent[j + 1])
+            out[j + 1] = [add(a, b) for a, b in zip(out[j + 1], am)]
+            out[p] = [sub(a, b) for a, b in zip(out[p], am)]
+        return {i: w.lets(v, f"X{i}") for i, v in out.items()}
+
+    def rhs(self, rhs0: list[Sym], ext: dict[int, list[Sym]]) -> list[Sym]:
+        w, fm = self.w, self.fm
+        L = fm.parent.shape[0]
+        sub_ = {i: list(v) for i, v in ext.items()}
+        for i in range(L - 1, 0, -1):
+            p = int(fm.parent[i])
+            sub_[p] = w.lets([add(a, b) for a, b in zip(sub_[p], sub_[i])], f"XS{p}")
+        return [w.let(sub(rhs0[j], dot(self.axis[j], sub_[j + 1])), f"rh{j}")
+                for j in range(L - 1)]
+
+
+def step2(w: Writer, fm, s0: Links, x, ext, rows):
+    """Step 2 from the wrenches ``s0`` (inertia less load) less the friction moments
+    ``ext``: the mesh forces and reducer couples of ``x``, then the subtree wrenches.
+    Returns (the Links, the mesh and reducer outputs)."""
+    M = {i: (w.lets([sub(a, b) for a, b in zip(s0.M[i], ext[i])], f"M{i}") if i in ext else
+             list(s0.M[i])) for i in s0.M}
+    s2 = replace(s0, F={i: list(v) for i, v in s0.F.items()}, M=M)
+    out = mesh_forces(w, fm, s2, x, rows)
+    out += reducer_couples(w, fm, s2, x, rows)
+    subtree_wrenches(w, fm, s2)
+    return s2, out
+
+
+def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], rate, rows):
+    """The iteration (see the module). Returns (x, the Links after the final step 2, the
+    step-2 outputs, the friction outputs, the loss power)."""
+    st = FrictionStage(w, fm, s0, rate)
+    m = fm.gear_c.shape[0]
+    unknowns = sorted(x0)
+    J = fm.parent.shape[0] - 1
+    # the frictionless reactions the first round's bearing friction takes
+    zero = {}
+    s1, _ = step2(w, fm, s0, x0, zero, rows)
+    floc = {j: joint_reaction(w, fm, s1, j)[:5] for j in st.mu_joints}
+    xs = {k: _assign(w, f"xs_{k}", x0[k]) for k in unknowns}
+    fs = {j: [_assign(w, f"fs_{j}_{q}", floc[j][q]) for q in range(5)] for j in st.mu_joints}
+    tu = {u: _assign(w, f"tu_{u}", 0.0) for u in range(m)}
+    cs = {u: _assign(w, f"cs_{u}", 0.0) for u in st.lossy}
+    bs = {j: _assign(w, f"bs_{j}", 0.0) for j in st.fr_joints}
+    _assign(w, "chg_", 0.0)
+    _assign(w, "it_", 0.0)
+    w.lines.append(f"for itr_ in range(1, {MAX_ITERATIONS + 1}):")
+    w.pad = "    "
+    _assign(w, "it_", "itr_ * 1.0")
+    for u in range(m):
+        _assign(w, tu[u], xs[u])
+    c = st.couples(tu)
+    b = st.bearings(fs)
+    ext = st.moments(c, b)
+    xn = solve_blocks(w, fm, st.rhs(rhs0, ext))
+    parts = [[k for k in unknowns if k < m], [k for k in unknowns if k >= m]]
+    chg = []
+    for part in parts:
+        if not part:
+            continue
+        dmax = w.let(f"max({', '.join('abs(' + src(sub(xn[k], xs[k])) + ')' for k in part)})"
+                     if len(part) > 1 else f"abs({src(sub(xn[part[0]], xs[part[0]]))})", "dx")
+        peak = w.let(f"max({', '.join('abs(' + src(xn[k]) + ')' for k in part)}, {BIG})", "pk")
+        chg.append(f"({dmax} / {peak})")
+    _assign(w, "chg_", f"max({', '.join(chg)})" if len(chg) > 1 else (chg[0] if chg else 0.0))
+    for u in st.lossy:
+        _assign(w, cs[u], c[u])
+    for j in st.fr_joints:
+        _assign(w, bs[j], b[j])
+    for k in unknowns:
+        _assign(w, xs[k], xn[k])
+    s_it, _ = step2(w, fm, s0, xs, ext, rows)
+    for j in st.mu_joints:
+        for q, e in enumerate(joint_reaction(w, fm, s_it, j)[:5]):
+            _assign(w, fs[j][q], e)
+    w.lines.append(f"    if chg_ <= {SAMPLE_TOLERANCE!r}:")
+    w.lines.append("        break")
+    w.pad = ""
+    # the final step 2 (the same operations as the last round's, all outputs)
+    ext = st.moments(cs, bs)
+    s_fin, out = step2(w, fm, s0, xs, ext, rows)
+    loss_out, power_loss = losses(w, fm, st, tu, cs, bs, rate, rows)
+    out += loss_out
+    return xs, s_fin, out, power_loss
+
+
+def losses(w: Writer, fm, st: FrictionStage, tu, cs, bs, rate, rows):
+    """The friction outputs (as :func:`.friction.losses`) and the total loss power."""
+    m, J, na = fm.gear_c.shape[0], fm.parent.shape[0] - 1, fm.act_joint.shape[0]
+    out = []
+    mesh_sum: Sym = 0.0
+    for u in range(m):
+        om = st.omega[u]
+        c = cs.get(u, 0.0)
+        loss = mul(mul(f"(-{c})", om), w.const(fm.fr_kappa[u])) if u in cs else 0.0
+        loss = w.let(loss, "ml")
+        pitch = w.let(mul(mul(w.const(fm.fr_radius[u]), tu[u]), om), "pt")
+        w2 = w.const(fm.fr_w[u, 2])
+        into_j = sub(pitch, 0.0) if u not in cs else add(pitch, mul(mul(c, w2), om))
+        into_k = (f"(-{pitch})" if u not in cs else
+                  sub(f"(-{pitch})", mul(mul(c, sub(w2, w.const(fm.fr_kappa[u]))), om)))
+        out += [(rows["mesh_couple"] + u, c), (rows["mesh_loss"] + u, loss),
+                (rows["mesh_input"] + u, f"max(abs({src(into_j)}), abs({src(into_k)}))")]
+        mesh_sum = loss if u == 0 else add(mesh_sum, loss)
+    bear_sum: Sym = 0.0
+    for j in range(J):
+        bt = bs.get(j, 0.0)
+        bl = w.let(mul(f"(-{bt})", rate[j]) if j in bs else 0.0, "bl")
+        out += [(rows["bearing_torque"] + j, bt), (rows["bearing_loss"] + j, bl)]
+        bear_sum = bl if j == 0 else add(bear_sum, bl)
+    rot_sum: Sym = 0.0
+    for a in range(na):
+        rt = st.rotor.get(a, 0.0)
+        rl = w.let(mul(f"(-{rt})", rate[int(fm.act_joint[a])]) if a in st.rotor else 0.0, "rl")
+        out += [(rows["rotor_torque"] + a, rt), (rows["rotor_loss"] + a, rl)]
+        rot_sum = rl if a == 0 else add(rot_sum, rl)
+    out += [(rows["fr_iterations"], "it_"), (rows["fr_change"], "chg_")]
+    return out, w.let(add(add(mesh_sum, bear_sum), rot_sum), "pl")

@@ -1,0 +1,113 @@
+"""Friction in both compiled kernels (dynamics/emit_friction.py: the fixed point per
+sample inside the kernel) against the numpy reference (dynamics/two_step.py
+two_step_with_friction, the fixed point over all samples): every output, the friction
+terms included, on every shipped mechanism with typical and with heavy friction, on
+the shipped lossy Bendix wrist and on the reducer arm with friction; the same numbers
+for any thread count; the self-locking case warns as on numpy."""
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import grmtool
+from grmtool.analysis import inverse_dynamics
+from grmtool.analysis.engine import run_compiled_threads
+from grmtool.dynamics.fast import HAVE_NUMBA
+from grmtool.dynamics.parallel import MIN_PART
+
+from .test_friction import SHIPPED, motion, shipped
+
+ROOT = Path(__file__).resolve().parents[2]
+FRICTION = ROOT / "mechanisms" / "friction" / "bendix-wrist-friction.yaml"
+REL = 1e-12            # of each output's peak over the samples
+
+pytestmark = [pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed"),
+              pytest.mark.slow]       # compiles kernels
+
+FRICTION_FIELDS = ("mesh_couple", "mesh_loss", "mesh_input", "bearing_torque",
+                   "bearing_loss", "rotor_torque", "rotor_loss")
+
+
+def _outputs(r) -> dict:
+    out = {k: getattr(r, k).array for k in ("motor_torque", "tangential", "radial", "axial")}
+    out.update(joint_force=r.joint_force, joint_moment=r.joint_moment,
+               kinetic_energy=r.kinetic_energy, power_loss=r.friction.power_loss)
+    out.update({k: getattr(r.friction, k) for k in FRICTION_FIELDS})
+    if r.reducer_torque is not None:
+        out["reducer_torque"] = r.reducer_torque.array
+    return out
+
+
+def _worst(got: dict, want: dict) -> float:
+    worst = 0.0
+    for key, y in want.items():
+        if y.size:
+            err = np.abs(got[key] - y).max() / max(np.abs(y).max(), 1e-300)
+            worst = max(worst, float(err))
+            assert err <= REL, (key, err)
+    return worst
+
+
+def _cases():
+    for path in SHIPPED:
+        yield pytest.param(path, {}, id=f"{path.stem}-typical")
+        yield pytest.param(path, {"efficiency": 0.9, "bearing_mu": 0.004}, id=f"{path.stem}-lossy")
+
+
+@pytest.mark.parametrize("path, coeffs", list(_cases()))
+def test_compiled_equals_numpy_with_friction(path, coeffs):
+    mech = shipped(path, **coeffs)
+    assert mech.has_friction
+    th = motion(mech, N=157, seed=5)
+    rng = np.random.default_rng(3)
+    lf, lm = rng.normal(size=(2, 157, 3))
+    ref = inverse_dynamics(mech, *th, load_force=lf, load_moment=lm, engine="numpy")
+    for engine in ("generated", "compiled"):
+        r = inverse_dynamics(mech, *th, load_force=lf, load_moment=lm, engine=engine)
+        _worst(_outputs(r), _outputs(ref))
+        scale = np.abs(ref.motor_power.array).max()
+        assert np.abs(r.power_residual - ref.power_residual).max() <= 1e-12 * scale
+        assert np.abs(r.axial_residual).max() <= 1e-9 * np.abs(ref.motor_torque.array).max()
+        assert r.friction.change <= 1e-12 and r.friction.iterations <= 40
+
+
+@pytest.mark.parametrize("path", [FRICTION, ROOT / "mechanisms" / "reducer-arm-sized.yaml"],
+                         ids=lambda p: p.stem)
+def test_shipped_lossy_files(path):
+    mech = grmtool.load_mechanism(path) if path == FRICTION else shipped(path)
+    th = motion(mech, N=211, seed=9)
+    ref = inverse_dynamics(mech, *th, engine="numpy")
+    for engine in ("generated", "compiled"):
+        _worst(_outputs(inverse_dynamics(mech, *th, engine=engine)), _outputs(ref))
+
+
+def test_same_numbers_for_any_thread_count():
+    mech = grmtool.load_mechanism(FRICTION)
+    N = 2 * MIN_PART + 17
+    th = motion(mech, N=N, seed=2)
+    one = run_compiled_threads(mech, *th, engine="generated", n_threads=1)
+    one = {k: np.array(v) for k, v in one.items() if k != "_O"}
+    for n in (2, 3):
+        many = run_compiled_threads(mech, *th, engine="generated", n_threads=n)
+        for key, v in one.items():
+            assert np.array_equal(many[key], v), (n, key)
+
+
+def test_self_locking_warns_on_compiled_engines():
+    """The fixed point of test_friction_cli's self-locking shoulder does not converge; both
+    compiled kernels warn, as the reference does."""
+    import yaml
+    from grmtool.model.compile import compile_mechanism
+    from grmtool.schema import parse_spec
+    data = yaml.safe_load((ROOT / "mechanisms" / "spur-1dof.yaml").read_text())
+    data["joints"]["shoulder"]["bearing"] = {"friction": {"mu": 0.9, "diameter": 0.3}}
+    mech = compile_mechanism(parse_spec(data, None, "locked.yaml"))
+    q = np.full((5, 1), 0.3)
+    for engine in ("numpy", "generated", "compiled"):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            inverse_dynamics(mech, q, np.ones_like(q), np.zeros_like(q), engine=engine)
+        assert any("did not converge" in str(w.message) for w in caught), engine
