@@ -45,6 +45,13 @@ def _div(a: Sym, b: Sym) -> Sym:
     return f"({src(a)} / {src(b)})"
 
 
+def _hypot(w: Writer, a: Sym, b: Sym) -> str:
+    """sqrt(a^2 + b^2): the machine's square root (the C library's hypot, a call per
+    use, measured ~4x slower here; the two differ by an ulp, the reference uses hypot)."""
+    a, b = w.let(a, "ha"), w.let(b, "hb")
+    return f"np.sqrt({src(a)} * {src(a)} + {src(b)} * {src(b)})"
+
+
 class FrictionStage:
     """The constant parts of the friction model and the state carried between rounds."""
 
@@ -98,8 +105,7 @@ class FrictionStage:
             size: Sym = w.const(fm.fr_drag[j])
             if j in self.mu_joints:
                 fx, fy, fz, mx, my = floc[j]
-                P = add(add(f"np.hypot({src(fx)}, {src(fy)})", f"abs({src(fz)})"),
-                        _div(mul(2.0, f"np.hypot({src(mx)}, {src(my)})"), d))
+                P = add(add(_hypot(w, fx, fy), f"abs({src(fz)})"), _div(mul(2.0, _hypot(w, mx, my)), d))
                 size = add(_div(mul(mul(w.const(fm.fr_mu[j]), w.let(P, "P")), d), 2.0), size)
             out[j] = w.let(mul(f"(-{src(size)})", self.reg[j]), "bj")
         return out

@@ -7,9 +7,11 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+import pytest
 from hypothesis import assume, event, given, strategies as st
 
 import grmtool
+from grmtool.dynamics.fast import HAVE_NUMBA
 
 from .conftest import budget
 from .strategies import STATS, frictional_mechanisms, motions
@@ -67,3 +69,45 @@ def test_friction_two_step_equals_simultaneous(case, data, workdir):
         assert np.abs(ref.power_residual).max() <= 1e-9 * scale
         peak = max(np.abs(sim.friction.power_loss).max(), FLOOR)
         assert np.abs(fr.power_loss - sim.friction.power_loss).max() <= REL * peak
+
+
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+@budget(6)                                  # each example compiles two kernels (seconds)
+@given(case=frictional_mechanisms(), data=st.data())
+def test_friction_compiled_kernels_equal_numpy(case, data, workdir):
+    """Both compiled kernels (the fixed point per sample, dynamics/emit_friction.py)
+    against the numpy reference's fixed point: every output and every friction term,
+    1e-12 of each group's peak (floor 1e-12 of the motor power's for the losses)."""
+    mech = _load(case, workdir)
+    assume(mech.has_friction)
+    STATS["examples:friction_compiled_vs_numpy"] += 1
+    theta, theta_d, theta_dd = data.draw(motions(mech.n_primary), label="motion")
+    lf, lm = _extra_load(data, len(theta))
+
+    def run(engine):
+        return grmtool.inverse_dynamics(mech, theta, theta_d, theta_dd, load_force=lf,
+                                        load_moment=lm, engine=engine)
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ref = run("numpy")
+        gen, topo = run("generated"), run("compiled")
+    locked = [str(w.message) for w in caught if "did not converge" in str(w.message)]
+    if locked:              # self-locking: every engine says so
+        assert len(locked) == 3, locked
+        assume(False)
+    want = outputs(ref)
+    fr = ref.friction
+    power = max(float(np.abs(ref.motor_power.array).max(initial=0)), 1.0)
+    for res in (gen, topo):
+        got = outputs(res)
+        for key, y in want.items():
+            scale = max(float(np.abs(y).max(initial=0)), 1.0)
+            assert np.abs(got[key] - y).max(initial=0) <= 1e-12 * scale, key
+        for key in ("mesh_couple", "mesh_loss", "mesh_input", "bearing_torque", "bearing_loss",
+                    "rotor_torque", "rotor_loss"):
+            y = getattr(fr, key)
+            floor = 1e-12 * (power if "loss" in key or "input" in key else 1.0)
+            scale = max(float(np.abs(y).max(initial=0)) * 1e-12, floor)
+            assert np.abs(getattr(res.friction, key) - y).max(initial=0) <= scale, key
+        assert res.friction.change <= 1e-12
