@@ -8,7 +8,9 @@ written, and one loop over the samples holds all of a sample's state in local va
 are computed in that loop too (fdlibm's polynomials, :data:`.emit_motion.SINCOS`), or,
 for angles beyond :data:`.emit_motion.TRIG_LIMIT`, by the C library (``trig="libm"``).
 The stages are written by :mod:`.emit_motion` (kinematics, inertia wrenches, the
-end-effector load) and :mod:`.emit_loads` (step 1, step 2, the checks), with the
+end-effector load), :mod:`.emit_loads` (step 1, step 2 with the reducers' couples, the
+checks) and, for a model with friction, :mod:`.emit_friction` (both steps iterated to
+each sample's fixed point), with the
 expressions of :mod:`.symbolic`.
 
 The same generator writes two kinds of kernel (``mode``):

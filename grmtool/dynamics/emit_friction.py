@@ -8,12 +8,14 @@ reactions (rotor friction and drag do not depend on the loads: computed once), t
 friction moments on the links, step 1 with ``rhs = rhs0 - axis . (subtree sum of the
 friction moments)`` (the same block inverses) and step 2 with the link moments less the
 friction moments. The round ends the iteration when
-``max|delta| <= TOLERANCE * max|new|`` for the tangential forces and for the other
-unknowns (motor and reducer torques) of this sample: the reference's criterion is the
-same change relative to the peak over *all* samples, which a sample's own peak never
-exceeds, so a sample stops no earlier than the reference would (at most
-:data:`.friction.MAX_ITERATIONS` rounds; the samples that did not converge keep their
-last change above the tolerance, which the caller reports).
+``max|delta| <= SAMPLE_TOLERANCE * max|new|`` (1e-13) for the tangential forces and for
+the other unknowns (motor and reducer torques) of this sample: the reference's criterion
+is a change of 1e-12 (:data:`.friction.TOLERANCE`) relative to the peak over *all*
+samples, which a sample's own peak never exceeds, and the tenfold margin keeps the last
+round's friction terms (from the previous round's loads, as in the reference) within
+~1e-13 of the reference's. At most :data:`.friction.MAX_ITERATIONS` rounds; the kernel
+writes each sample's rounds and last change, and the caller warns when a change is above
+:data:`.friction.TOLERANCE` (not converged, e.g. a self-locking joint).
 
 Constants: only those of :class:`.fastmodel.FastModel` (``fr_*``), through
 :meth:`.symbolic.Writer.const`; a lossless pair (1 - eta = 0), a joint without bearing
@@ -25,7 +27,7 @@ from dataclasses import replace
 
 from .emit_loads import joint_reaction, mesh_forces, reducer_couples, solve_blocks, subtree_wrenches
 from .emit_motion import Links, joint_frame
-from .friction import MAX_ITERATIONS, TOLERANCE  # noqa: F401
+from .friction import MAX_ITERATIONS
 
 # a sample stops when its unknowns change by less than this (relative to its own peak)
 SAMPLE_TOLERANCE = 1e-13
@@ -163,7 +165,6 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
     st = FrictionStage(w, fm, s0, rate)
     m = fm.gear_c.shape[0]
     unknowns = sorted(x0)
-    J = fm.parent.shape[0] - 1
     # the frictionless reactions the first round's bearing friction takes
     zero = {}
     s1, _ = step2(w, fm, s0, x0, zero, rows)
