@@ -46,6 +46,12 @@ def check_engine(method: str, engine: str) -> None:
                          f" its engines: {', '.join(valid)}")
 
 
+def kernels_model(mech: Mechanism) -> bool:
+    """Whether the compiled kernels model everything ``mech`` has (all but a reducer's
+    efficiency, which only the numpy reference and the simultaneous method have so far)."""
+    return not (mech.friction is not None and mech.friction.has_reducer_loss)
+
+
 def pick_engine(mech: Mechanism, samples: int, has_load_force: bool = False,
                 has_load_moment: bool = False, engine: str = "auto",
                 method: str = "two-step") -> str:
@@ -54,16 +60,13 @@ def pick_engine(mech: Mechanism, samples: int, has_load_force: bool = False,
     ``samples`` (of the whole run) pay its compile back, else "numpy" (no numba imported).
     """
     check_engine(method, engine)
-    if mech.has_friction:      # friction: the numpy engine only, this round (docs/performance.md)
+    if not kernels_model(mech):      # a reducer efficiency: the numpy engine only, this round
         if engine in ("generated", "compiled"):
             from ..errors import GrmError
-            raise GrmError(f"engine '{engine}' has no friction model yet: friction runs on the"
-                           " numpy engine (use --engine auto or numpy, or --no-friction)",
-                           key="--engine")
+            raise GrmError(f"engine '{engine}' has no reducer efficiency yet: a mechanism whose"
+                           " reducers have an efficiency runs on the numpy engine (use --engine"
+                           " auto or numpy, or --no-friction)", key="--engine")
         return "numpy"
-    if mech.reducers.count:         # reducers: the numpy engine only (dynamics/reducers.py)
-        from ..dynamics.reducers import engine_for
-        return engine_for(mech, engine)
     if engine != "auto":
         return engine
     from ..dynamics import generated

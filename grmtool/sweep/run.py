@@ -15,7 +15,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from .dask_run import connect, local_workers, run_on_dask
-from .engine import base_has_friction, sweep_engine, with_engine
+from .engine import sweep_engine, with_engine
 from .evaluate import MAX_BATCH, auto_batch_size, batches_of, evaluate_variant, run_batch
 from .no_friction import without_friction
 from .plan import SweepPlan
@@ -72,8 +72,8 @@ def run_sweep(plan: SweepPlan, out: str | Path, *, scheduler: str | None = None,
     done = set() if folder.fresh else folder.done_ids()
     todo = [v for v in plan.variants if v.id not in done]
     samples = len(todo) * sum(int(t.t.shape[0]) for _, t in plan.context.trajectories)
-    chosen = ("numpy" if engine == "auto" and (base_has_friction(plan.context.base)  # friction
-                                               or plan.mechanism.reducers.count)  # reducers
+    from ..analysis.engine import kernels_model
+    chosen = ("numpy" if engine == "auto" and not kernels_model(plan.mechanism)  # reducer efficiency
               else sweep_engine(engine, samples, plan.mechanism))
     plan = replace(plan, context=with_engine(plan.context, chosen))
     outcome = SweepOutcome(total=plan.n, skipped=plan.n - len(todo), ran=0, rows=[],

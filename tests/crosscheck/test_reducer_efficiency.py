@@ -183,3 +183,19 @@ def test_unit_efficiency_is_frictionless():
     for got, want in ((xi, ref.motor_torque), (tau, ref.reducer_torque), (jf, ref.joint_force),
                       (jm, ref.joint_moment)):
         assert np.abs(got - want).max() <= 1e-15 * max(np.abs(want).max(), 1.0)
+
+
+def test_compiled_engines_leave_a_reducer_efficiency_to_numpy():
+    """The compiled kernels have no reducer loss couple yet: "auto" runs such a mechanism
+    on the numpy reference (a sweep's variants too), and an explicit compiled engine is
+    refused with one line, instead of silently leaving the loss out."""
+    from grmtool.analysis.engine import kernels_model, pick_engine
+    from grmtool.errors import GrmError
+    from grmtool.sweep.engine import variant_engine
+    lossy, lossless = sized(0.8, False), sized(1.0, False)
+    assert not kernels_model(lossy) and kernels_model(lossless)
+    assert pick_engine(lossy, 10_000_000) == "numpy"
+    assert variant_engine("auto", lossy) == "numpy"
+    for engine in ("generated", "compiled"):
+        with pytest.raises(GrmError, match="no reducer efficiency yet"):
+            pick_engine(lossy, 1000, engine=engine)
