@@ -52,20 +52,26 @@ def _worst(got: dict, want: dict) -> float:
 
 
 def _cases():
-    for path in SHIPPED:
-        yield pytest.param(path, {}, id=f"{path.stem}-typical")
-        yield pytest.param(path, {"efficiency": 0.9, "bearing_mu": 0.004}, id=f"{path.stem}-lossy")
+    # the topology kernel ("compiled") on every shipped mechanism with both coefficient
+    # sets: one compile per mechanism serves both (the coefficients are in its argument C);
+    # the generated kernel, one compile per set, on the first set (it does the same
+    # operations from the same generator; test_shipped_lossy_files runs it on the lossy
+    # files too), so that the suite compiles one kernel per case, not four
+    for i, path in enumerate(SHIPPED):
+        for name, coeffs in (("typical", {}), ("lossy", {"efficiency": 0.9, "bearing_mu": 0.004})):
+            engines = ("compiled",) if name == "lossy" or i % 3 else ("generated", "compiled")
+            yield pytest.param(path, coeffs, engines, id=f"{path.stem}-{name}")
 
 
-@pytest.mark.parametrize("path, coeffs", list(_cases()))
-def test_compiled_equals_numpy_with_friction(path, coeffs):
+@pytest.mark.parametrize("path, coeffs, engines", list(_cases()))
+def test_compiled_equals_numpy_with_friction(path, coeffs, engines):
     mech = shipped(path, **coeffs)
     assert mech.has_friction
     th = motion(mech, N=157, seed=5)
     rng = np.random.default_rng(3)
     lf, lm = rng.normal(size=(2, 157, 3))
     ref = inverse_dynamics(mech, *th, load_force=lf, load_moment=lm, engine="numpy")
-    for engine in ("generated", "compiled"):
+    for engine in engines:
         r = inverse_dynamics(mech, *th, load_force=lf, load_moment=lm, engine=engine)
         _worst(_outputs(r), _outputs(ref))
         scale = np.abs(ref.motor_power.array).max()

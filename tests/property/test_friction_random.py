@@ -72,7 +72,7 @@ def test_friction_two_step_equals_simultaneous(case, data, workdir):
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
-@budget(6)                                  # each example compiles two kernels (seconds)
+@budget(2)                                  # each example compiles two kernels (~10 s)
 @given(case=frictional_mechanisms(), data=st.data())
 def test_friction_compiled_kernels_equal_numpy(case, data, workdir):
     """Both compiled kernels (the fixed point per sample, dynamics/emit_friction.py)

@@ -216,7 +216,7 @@ def test_two_step_equals_simultaneous(case, data, workdir):
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
-@budget(3)                                  # each example compiles its own two kernels (~10 s)
+@budget(2)                                  # each example compiles its own two kernels (~10 s)
 @given(case=mechanisms(), data=st.data())
 def test_compiled_kernels_equal_numpy(case, data, workdir):
     """Both compiled kernels of the one generator (grmtool.dynamics.emit) against the

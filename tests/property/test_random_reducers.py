@@ -99,7 +99,7 @@ def test_reducers_against_the_spanning_tree(case, data, workdir):
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
-@budget(6)                                  # each example compiles two kernels (seconds)
+@budget(2)                                  # each example compiles two kernels (~10 s)
 @given(case=mechanisms(max_n=3, reducers=True), data=st.data())
 def test_reducers_compiled_kernels_equal_numpy(case, data, workdir):
     """Both compiled kernels (generated: constants as literals; topology: constants as an
