@@ -127,13 +127,20 @@ def test_no_reducers_csv_without_reducers(tmp_path):
     assert "reducers" not in json.loads((tmp_path / "a" / "summary.json").read_text())
 
 
-def test_compiled_engine_refused_numpy_accepted(tmp_path):
+def test_compiled_engine_gives_numpys_reducers_csv(tmp_path):
+    """The compiled kernels have the reducers (dynamics/emit_loads.py reducer_couples):
+    --engine compiled writes the reducers.csv that numpy writes, to round-off."""
+    import numpy as np
     r = _run("analyze", ARM, PICK, "--out", tmp_path / "a", "--engine", "compiled", "--no-plots")
-    assert r.exit_code == 2
-    assert not (tmp_path / "a").exists()
+    assert r.exit_code == 0, r.stdout
     r = _run("analyze", ARM, PICK, "--out", tmp_path / "b", "--engine", "numpy", "--no-plots")
     assert r.exit_code == 0, r.stdout
-    assert (tmp_path / "b" / "reducers.csv").exists()
+    got = np.genfromtxt(tmp_path / "a" / "reducers.csv", delimiter=",", names=True)
+    want = np.genfromtxt(tmp_path / "b" / "reducers.csv", delimiter=",", names=True)
+    assert got.dtype.names == want.dtype.names
+    for k in want.dtype.names:
+        scale = max(np.abs(want[k]).max(), 1e-300)
+        assert np.abs(got[k] - want[k]).max() <= 1e-9 * scale, k
 
 
 def test_graph_lists_the_reducers():
