@@ -119,6 +119,66 @@ class _Budget:
                 line=node.start_mark.line + 1)
 
 
+def _children(node: yaml.Node) -> list:
+    """The nodes :func:`_convert` converts under ``node``, in its order: a mapping's
+    merged sources first, then its values; a list's items."""
+    if isinstance(node, yaml.SequenceNode):
+        return list(node.value)
+    if not isinstance(node, yaml.MappingNode):
+        return []
+    merged = []
+    for key_node, value_node in node.value:
+        if key_node.tag == MERGE_TAG:
+            merged.extend(value_node.value if isinstance(value_node, yaml.SequenceNode)
+                          else [value_node])
+    return merged + [v for k, v in node.value if k.tag != MERGE_TAG]
+
+
+def _expanded_sizes(root: yaml.Node) -> dict[int, int] | None:
+    """Each node's number of values once aliases and merge keys are expanded (what
+    :class:`_Budget` counts), by node id, each shared node counted once; ``None`` when
+    the document is recursive or nested beyond :data:`MAX_DEPTH` (the conversion reports
+    those)."""
+    sizes: dict[int, int] = {}
+    active: set[int] = set()
+
+    def size(node: yaml.Node, depth: int) -> int | None:
+        key = id(node)
+        if key in sizes:
+            return sizes[key]
+        if key in active or depth > MAX_DEPTH:
+            return None
+        active.add(key)
+        total = 1
+        for child in _children(node):
+            n = size(child, depth + 1)
+            if n is None:
+                return None
+            total += n
+        active.discard(key)
+        sizes[key] = total
+        return total
+
+    return sizes if size(root, 0) is not None else None
+
+
+def _check_expansion(root: yaml.Node, budget: _Budget) -> None:
+    """Raise the :class:`_Budget` error at once, at the node where converting ``root``
+    would have passed :data:`MAX_NODES` (a document of nested aliases can expand to
+    millions of values: they are counted, not built)."""
+    sizes = _expanded_sizes(root)
+    if sizes is None or sizes[id(root)] <= MAX_NODES:
+        return
+    node = root
+    while True:                     # descend to the value whose conversion would overflow
+        budget.tick(node)           # raises when the count passes MAX_NODES
+        for child in _children(node):
+            if budget.count + sizes[id(child)] > MAX_NODES:
+                node = child
+                break
+            budget.count += sizes[id(child)]
+
+
 def _convert(node: yaml.Node, loader: yaml.SafeLoader, path: tuple, lines: LineMap,
              budget: _Budget, active: frozenset = frozenset()) -> Any:
     budget.tick(node)
@@ -208,6 +268,7 @@ def load_yaml_text(text: str, file: str = "<string>") -> tuple[Any, LineMap]:
             raise MechanismError("the file is empty; see `grmtool schema` for the format",
                                  file=file)
         lines.lines[()] = root.start_mark.line + 1
+        _check_expansion(root, _Budget(file))
         data = _convert(root, loader, (), lines, _Budget(file))
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark

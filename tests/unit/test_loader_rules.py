@@ -486,3 +486,27 @@ def test_paper_3dof_axis_labels(tmp_path):
     assert len({label[j] for j in ("waist", "shoulder", "elbow", "j4", "j7")}) == 5
     assert mech.topology.role == ("base", "primary", "primary", "primary",
                                   "secondary", "secondary", "secondary", "secondary")
+
+
+def test_expansion_is_counted_as_the_conversion_counts():
+    """The alias check counts, without building them, exactly the values the conversion
+    builds (merged sources, values, items): the same count on a document of shared
+    anchors and merge keys, and a document at MAX_NODES loads while one more value fails."""
+    from grmtool.schema import yamlio
+    text = ("base: &b {x: 1, y: [1, 2, {z: 3}]}\n"
+            "more: &m {<<: *b, w: [*b, *b]}\n"
+            "top: {<<: [*m, *b], v: [*m, *m, 4]}\n")
+    loader = yamlio._Loader(text)
+    root = loader.get_single_node()
+    budget = yamlio._Budget("t.yaml")
+    yamlio._convert(root, loader, (), yamlio.LineMap(), budget)
+    loader.dispose()
+    assert yamlio._expanded_sizes(root)[id(root)] == budget.count
+    # the root, a's list and its 1000 items, b's list: 1003 values; b holds the rest
+    leaves = yamlio.MAX_NODES - 1003
+    at_cap = "a: &a [" + ", ".join(["1"] * 1000) + "]\nb: [" + ", ".join(
+        ["*a"] * (leaves // 1001)) + ", " + ", ".join(["1"] * (leaves % 1001)) + "]\n"
+    data, _ = yamlio.load_yaml_text(at_cap)
+    assert len(data["b"]) == leaves // 1001 + leaves % 1001 and len(data["b"][0]) == 1000
+    with pytest.raises(MechanismError, match="expands to more than"):
+        yamlio.load_yaml_text(at_cap.replace("b: [", "b: [0, ", 1))
