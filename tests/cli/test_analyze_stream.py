@@ -63,8 +63,9 @@ def test_parquet_tables_hold_the_csv_numbers(tmp_path, paper_traj):
     assert json.loads((tmp_path / "p" / "summary.json").read_text())["format"] == "parquet"
 
 
-@pytest.mark.parametrize("engine", ["numpy", pytest.param("generated", marks=pytest.mark.slow),
-                                    pytest.param("compiled", marks=pytest.mark.slow)])
+# (a profile compiles the kernel's two stopped variants: the generated kernel's are
+# enough, the topology kernel is the same source in its other mode)
+@pytest.mark.parametrize("engine", ["numpy", pytest.param("generated", marks=pytest.mark.slow)])
 def test_profile_reports_every_stage(tmp_path, paper_traj, engine):
     r = ok("analyze", PAPER, paper_traj, "--out", tmp_path / "o", "--no-plots", "--profile",
            "--engine", engine)

@@ -81,6 +81,7 @@ def test_friction_model_is_immutable():
             getattr(fm, name)[0] = 0.0
 
 
+@pytest.mark.slow                    # compiles kernels
 def test_compiled_engines_equal_numpy(tmp_path):
     """Friction runs in both compiled kernels: the same tables (every column, the loss
     columns included, 1e-12 of each column's peak) and the same summary "friction"."""

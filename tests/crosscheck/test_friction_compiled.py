@@ -18,6 +18,8 @@ from grmtool.analysis.engine import run_compiled_threads
 from grmtool.dynamics.fast import HAVE_NUMBA
 from grmtool.dynamics.parallel import MIN_PART
 
+from kernel_sets import DEFAULT, tier
+
 from .test_friction import SHIPPED, motion, shipped
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -52,38 +54,43 @@ def _worst(got: dict, want: dict) -> float:
 
 
 def _cases():
-    # the topology kernel ("compiled") on every shipped mechanism with both coefficient
-    # sets: one compile per mechanism serves both (the coefficients are in its argument C);
-    # the generated kernel, one compile per set, on the first set (it does the same
-    # operations from the same generator; test_shipped_lossy_files runs it on the lossy
-    # files too), so that the suite compiles one kernel per case, not four
-    for i, path in enumerate(SHIPPED):
-        for name, coeffs in (("typical", {}), ("lossy", {"efficiency": 0.9, "bearing_mu": 0.004})):
-            engines = ("compiled",) if name == "lossy" or i % 3 else ("generated", "compiled")
-            yield pytest.param(path, coeffs, engines, id=f"{path.stem}-{name}")
+    # one case per kernel: the topology kernel ("compiled") on every shipped mechanism
+    # with both coefficient sets (one compile per mechanism and set), the generated
+    # kernel on the typical set (it does the same operations from the same generator;
+    # test_shipped_lossy_file runs it on the lossy wrist file too). The default run: the
+    # typical set on tests/kernel_sets.py's mechanisms, the generated kernel on a spur
+    # pair, an idler chain and a bevel wrist, the lossy set on a spur pair and the
+    # paper's arm; the rest in the exhaustive run
+    sets = (("typical", {}), ("lossy", {"efficiency": 0.9, "bearing_mu": 0.004}))
+    for path in SHIPPED:
+        for name, coeffs in sets:
+            for engine in (("generated", "compiled") if name == "typical" else ("compiled",)):
+                default = {("typical", "compiled"): DEFAULT,
+                           ("typical", "generated"): ("spur-1dof", "planar-2dof-idler",
+                                                      "bendix-wrist"),
+                           ("lossy", "compiled"): ("spur-1dof", "paper-3dof")}[name, engine]
+                yield pytest.param(path, coeffs, engine, id=f"{path.stem}-{name}-{engine}",
+                                   marks=tier(path.stem, default))
 
 
-@pytest.mark.parametrize("path, coeffs, engines", list(_cases()))
-def test_compiled_equals_numpy_with_friction(path, coeffs, engines):
+@pytest.mark.parametrize("path, coeffs, engine", list(_cases()))
+def test_compiled_equals_numpy_with_friction(path, coeffs, engine):
     mech = shipped(path, **coeffs)
     assert mech.has_friction
     th = motion(mech, N=157, seed=5)
     rng = np.random.default_rng(3)
     lf, lm = rng.normal(size=(2, 157, 3))
     ref = inverse_dynamics(mech, *th, load_force=lf, load_moment=lm, engine="numpy")
-    for engine in engines:
-        r = inverse_dynamics(mech, *th, load_force=lf, load_moment=lm, engine=engine)
-        _worst(_outputs(r), _outputs(ref))
-        scale = np.abs(ref.motor_power.array).max()
-        assert np.abs(r.power_residual - ref.power_residual).max() <= 1e-12 * scale
-        assert np.abs(r.axial_residual).max() <= 1e-9 * np.abs(ref.motor_torque.array).max()
-        assert r.friction.change <= 1e-12 and r.friction.iterations <= 40
+    r = inverse_dynamics(mech, *th, load_force=lf, load_moment=lm, engine=engine)
+    _worst(_outputs(r), _outputs(ref))
+    scale = np.abs(ref.motor_power.array).max()
+    assert np.abs(r.power_residual - ref.power_residual).max() <= 1e-12 * scale
+    assert np.abs(r.axial_residual).max() <= 1e-9 * np.abs(ref.motor_torque.array).max()
+    assert r.friction.change <= 1e-12 and r.friction.iterations <= 40
 
 
-@pytest.mark.parametrize("path", [FRICTION, ROOT / "mechanisms" / "reducer-arm-sized.yaml"],
-                         ids=lambda p: p.stem)
-def test_shipped_lossy_files(path):
-    mech = grmtool.load_mechanism(path) if path == FRICTION else shipped(path)
+def test_shipped_lossy_file():
+    mech = grmtool.load_mechanism(FRICTION)
     th = motion(mech, N=211, seed=9)
     ref = inverse_dynamics(mech, *th, engine="numpy")
     for engine in ("generated", "compiled"):

@@ -19,6 +19,7 @@ from grmtool.interop.convert import dh_to_origin_axis
 from grmtool.model.compile import compile_mechanism
 from grmtool.analysis.results import output_arrays
 from grmtool.schema import parse_spec
+from kernel_sets import tier
 
 from .pin_tree import build_tree, mechanism_files, random_motion
 
@@ -35,8 +36,17 @@ def _group_error(a, b) -> dict[str, float]:
     return out
 
 
-@pytest.mark.parametrize("path", MECHS, ids=[p.stem for p in MECHS])
-@pytest.mark.parametrize("engine", ["numpy", pytest.param("compiled", marks=pytest.mark.slow)])
+def _cases():
+    # numpy on every mechanism; the topology kernel (two compiles per mechanism here: the
+    # rewritten frames are another topology source) on the bevel wrist, on the others in
+    # the exhaustive run (tests/kernel_sets.py)
+    for path in MECHS:
+        yield pytest.param(path, "numpy", id=f"numpy-{path.stem}")
+        yield pytest.param(path, "compiled", id=f"compiled-{path.stem}",
+                           marks=(pytest.mark.slow,) + tier(path.stem, ("bendix-wrist",)))
+
+
+@pytest.mark.parametrize("path, engine", list(_cases()))
 def test_origin_axis_rewrite_gives_same_results(path, engine):
     raw = yaml.safe_load(path.read_text())
     new = dh_to_origin_axis(raw)

@@ -72,12 +72,26 @@ def test_friction_two_step_equals_simultaneous(case, data, workdir):
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
-@budget(2)                                  # each example compiles two kernels (~10 s)
-@given(case=frictional_mechanisms(), data=st.data())
+@budget(2)                                  # each example compiles two kernels (5-10 s)
+@given(case=frictional_mechanisms(max_n=2), data=st.data())
 def test_friction_compiled_kernels_equal_numpy(case, data, workdir):
     """Both compiled kernels (the fixed point per sample, dynamics/emit_friction.py)
     against the numpy reference's fixed point: every output and every friction term,
-    1e-12 of each group's peak (floor 1e-12 of the motor power's for the losses)."""
+    1e-12 of each group's peak (floor 1e-12 of the motor power's for the losses).
+    Up to 2 primary joints here (every drive mode, gear kind and friction law is still
+    drawn); the exhaustive run draws more and larger mechanisms (below)."""
+    _compiled_equal_numpy(case, data, workdir)
+
+
+@pytest.mark.exhaustive
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+@budget(3)                                  # a 6-joint friction kernel: up to a minute
+@given(case=frictional_mechanisms(), data=st.data())
+def test_friction_compiled_kernels_equal_numpy_exhaustive(case, data, workdir):
+    _compiled_equal_numpy(case, data, workdir)
+
+
+def _compiled_equal_numpy(case, data, workdir):
     mech = _load(case, workdir)
     assume(mech.has_friction)
     STATS["examples:friction_compiled_vs_numpy"] += 1

@@ -216,14 +216,27 @@ def test_two_step_equals_simultaneous(case, data, workdir):
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
-@budget(2)                                  # each example compiles its own two kernels (~10 s)
-@given(case=mechanisms(), data=st.data())
+@budget(1)                                  # each example compiles its own two kernels (~10 s)
+@given(case=mechanisms(max_n=4), data=st.data())
 def test_compiled_kernels_equal_numpy(case, data, workdir):
     """Both compiled kernels of the one generator (grmtool.dynamics.emit) against the
     numpy reference, every output: the mechanism's generated kernel (constants as
     literals) and its topology kernel (``engine="compiled"``, constants as an argument;
     every random mechanism is a topology of its own, so each compiles), which do the
-    same operations and so give the same numbers."""
+    same operations and so give the same numbers. The exhaustive run draws more and
+    larger mechanisms (below)."""
+    _compiled_equal_numpy(case, data, workdir)
+
+
+@pytest.mark.exhaustive
+@pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
+@budget(4)
+@given(case=mechanisms(), data=st.data())
+def test_compiled_kernels_equal_numpy_exhaustive(case, data, workdir):
+    _compiled_equal_numpy(case, data, workdir)
+
+
+def _compiled_equal_numpy(case, data, workdir):
     from grmtool.dynamics.generated import TRIG_LIMIT
     _record("compiled_kernels_vs_numpy", case)
     mech = load(case, workdir)

@@ -127,6 +127,7 @@ def test_no_reducers_csv_without_reducers(tmp_path):
     assert "reducers" not in json.loads((tmp_path / "a" / "summary.json").read_text())
 
 
+@pytest.mark.slow                    # compiles kernels
 def test_compiled_engine_gives_numpys_reducers_csv(tmp_path):
     """The compiled kernels have the reducers (dynamics/emit_loads.py reducer_couples):
     --engine compiled writes the reducers.csv that numpy writes, to round-off."""

@@ -2,7 +2,8 @@
 constants as an argument) equals the numpy reference implementation.
 
 Both implement the same equations; the reference is the one written for reading. Every
-output, every shipped mechanism, with a constant and a time-varying load.
+output, every shipped mechanism (those outside tests/kernel_sets.py's default set in the
+exhaustive run), with a time-varying load.
 """
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import pytest
 
 import grmtool
 from grmtool.dynamics.fast import HAVE_NUMBA
+from kernel_sets import tier
 
 ROOT = Path(__file__).resolve().parents[2]
 MECHS = sorted(p for p in (ROOT / "mechanisms").glob("*.yaml") if not p.name.endswith("-sweep.yaml"))
@@ -30,7 +32,7 @@ def _arrays(r):
     return out
 
 
-@pytest.mark.parametrize("path", MECHS, ids=lambda p: p.stem)
+@pytest.mark.parametrize("path", [pytest.param(p, id=p.stem, marks=tier(p.stem)) for p in MECHS])
 def test_compiled_equals_numpy(path):
     mech = grmtool.load_mechanism(path)
     rng = np.random.default_rng(7)

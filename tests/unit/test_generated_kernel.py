@@ -19,6 +19,7 @@ import grmtool
 from grmtool.analysis import GENERATED_MIN_SAMPLES, compiled_kernel, run_compiled
 from grmtool.dynamics import generated
 from grmtool.dynamics.fast import HAVE_NUMBA, two_step_fast
+from kernel_sets import tier
 
 ROOT = Path(__file__).resolve().parents[2]
 MECHS = sorted(p for p in (ROOT / "mechanisms").glob("*.yaml") if not p.name.endswith("-sweep.yaml"))
@@ -52,8 +53,17 @@ def _close(a: dict, b: dict, rel: float) -> None:
         assert np.abs(x - y).max() <= rel * scale, key
 
 
-@pytest.mark.parametrize("loads", [True, False], ids=["loads", "no-loads"])
-@pytest.mark.parametrize("path", MECHS, ids=lambda p: p.stem)
+def _cases():
+    # with end-effector loads on the default set (tests/kernel_sets.py); without them
+    # (another kernel source) on a spur pair, an idler chain and a bevel wrist; the rest
+    # in the exhaustive run
+    for path in MECHS:
+        yield pytest.param(path, True, id=f"{path.stem}-loads", marks=tier(path.stem))
+        yield pytest.param(path, False, id=f"{path.stem}-no-loads", marks=tier(
+            path.stem, ("spur-1dof", "planar-2dof-idler", "bendix-wrist")))
+
+
+@pytest.mark.parametrize("path, loads", list(_cases()))
 def test_generated_equals_numpy_and_topology(path, loads):
     mech = grmtool.load_mechanism(path)
     q, qd, qdd, lf, lm = _motion(mech, 301, loads=loads)

@@ -273,6 +273,7 @@ def test_no_import_circle_in_the_pipeline_layers():
     assert graph["grmtool.dynamics.parallel"].isdisjoint(m for m in names if m.startswith("grmtool.analysis"))
 
 
+@pytest.mark.slow                    # compiles the streamed reductions
 @pytest.mark.parametrize("spectra", [True, False])
 def test_overlapped_reductions_write_the_same_files(tmp_path, mech, spectra):
     """The summary's peaks, residuals and spectra of chunk k run in a background thread
