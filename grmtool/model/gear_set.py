@@ -11,7 +11,7 @@ from .frames import inverse_transform
 from .gearing import GeometryError, mesh_geometry
 from .mechanism import GearSet
 from .plausibility import BIG_PITCH_RADIUS, pitch_hint
-from .topology import Line3, tree_path
+from .topology import Line3, relative_axis, tree_path
 
 DEFAULT_PRESSURE_ANGLE_DEG = 20.0
 MAX_TEETH = 100_000
@@ -23,25 +23,17 @@ def gear_axis(ctx, path, parent, labels, joint_lines, carrier: int, link: int,
     """The gear axis of ``link`` in a pair carried by ``carrier`` (coaxial condition), and
     the ±1 coefficients of the joint rates giving its rotation relative to the carrier."""
     up, down = tree_path(parent, carrier, link)
-    joints = up + down
-    if not joints:
+    if not up + down:
         raise ctx.fail(path, f"the carrier '{order[carrier]}' is the gear's own link; the"
                        " carrier is the link in which the contact point (and both gear axes)"
                        " are fixed, and both gears must turn relative to it")
-    own = link - 1 if (link - 1) in down else up[-1]
-    axis = joint_lines[own]
-    for j in joints:
-        if labels[j] != labels[own]:
-            jname = next(name for name, js in ctx.spec.joints.items() if js.child == order[j + 1])
-            raise ctx.fail(path, f"the axis of '{order[link]}' is not fixed in the carrier"
-                           f" '{order[carrier]}': joint '{jname}' on the path between them"
-                           " turns about another axis (coaxial condition); pick the link that"
-                           " holds both gear axes as the carrier")
-    coefs: dict[int, float] = {}
-    for j in down:
-        coefs[j] = coefs.get(j, 0.0) + float(np.sign(np.dot(joint_lines[j].direction, axis.direction)))
-    for j in up:
-        coefs[j] = coefs.get(j, 0.0) - float(np.sign(np.dot(joint_lines[j].direction, axis.direction)))
+    axis, coefs, off = relative_axis(parent, labels, joint_lines, carrier, link)
+    if off is not None:
+        jname = next(name for name, js in ctx.spec.joints.items() if js.child == order[off + 1])
+        raise ctx.fail(path, f"the axis of '{order[link]}' is not fixed in the carrier"
+                       f" '{order[carrier]}': joint '{jname}' on the path between them"
+                       " turns about another axis (coaxial condition); pick the link that"
+                       " holds both gear axes as the carrier")
     return axis, coefs
 
 

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .topology import Line3, lines_coincide, subtree_links, tree_path
+from .topology import Line3, lines_coincide, relative_axis, subtree_links
 
 
 @dataclass(frozen=True)
@@ -92,23 +92,14 @@ def edges(gs, rs: ReducerSet) -> Edges:
 def _axis(ctx, path, parent, labels, joint_lines, housing: int, link: int, order, what: str):
     """Axis of ``link`` relative to ``housing`` and the ±1 joint-rate coefficients of its
     rotation relative to the housing (as a gear axis in its carrier)."""
-    up, down = tree_path(parent, housing, link)
-    joints = up + down
-    own = link - 1 if (link - 1) in down else up[-1]
-    axis = joint_lines[own]
-    for j in joints:
-        if labels[j] != labels[own]:
-            jname = next(name for name, js in ctx.spec.joints.items() if js.child == order[j + 1])
-            raise ctx.fail(path, f"the {what} '{order[link]}' does not turn relative to the"
-                           f" housing '{order[housing]}' about one axis: joint '{jname}' on"
-                           " the path between them turns about another axis; the housing must"
-                           f" carry the {what}'s joint (or be carried by it) on the reducer's"
-                           " axis")
-    coefs: dict[int, float] = {}
-    for j in down:
-        coefs[j] = coefs.get(j, 0.0) + float(np.sign(np.dot(joint_lines[j].direction, axis.direction)))
-    for j in up:
-        coefs[j] = coefs.get(j, 0.0) - float(np.sign(np.dot(joint_lines[j].direction, axis.direction)))
+    axis, coefs, off = relative_axis(parent, labels, joint_lines, housing, link)
+    if off is not None:
+        jname = next(name for name, js in ctx.spec.joints.items() if js.child == order[off + 1])
+        raise ctx.fail(path, f"the {what} '{order[link]}' does not turn relative to the"
+                       f" housing '{order[housing]}' about one axis: joint '{jname}' on"
+                       " the path between them turns about another axis; the housing must"
+                       f" carry the {what}'s joint (or be carried by it) on the reducer's"
+                       " axis")
     return axis, coefs
 
 

@@ -84,6 +84,25 @@ def tree_path(parent: list[int] | np.ndarray, src: int, dst: int) -> tuple[list[
     return up, down[::-1]
 
 
+def relative_axis(parent, labels, joint_lines, frame: int, link: int
+                  ) -> tuple[Line3, dict[int, float], int | None]:
+    """The axis about which ``link`` turns relative to the link ``frame`` (a gear's
+    carrier, a reducer's housing): the line of ``link``'s own joint on the tree path
+    between them; the ±1 coefficients of the joint rates on that path that give the
+    rotation; and the first joint on the path that turns about another axis (its axis
+    label differs), ``None`` when every one is coaxial. Needs a path of one joint or more.
+    """
+    up, down = tree_path(parent, frame, link)
+    own = link - 1 if (link - 1) in down else up[-1]
+    axis = joint_lines[own]
+    off = next((j for j in up + down if labels[j] != labels[own]), None)
+    coefs: dict[int, float] = {}
+    for j, sign in [(j, 1.0) for j in down] + [(j, -1.0) for j in up]:
+        turn = float(np.sign(np.dot(joint_lines[j].direction, axis.direction)))
+        coefs[j] = coefs.get(j, 0.0) + sign * turn
+    return axis, coefs, off
+
+
 def subtree_links(parent: np.ndarray, root: int) -> np.ndarray:
     """Boolean mask (L,) of ``root`` and every link below it (needs parent[i] < i)."""
     inside = np.zeros(len(parent), dtype=bool)
