@@ -32,11 +32,9 @@ def _load(case, workdir):
         raise
 
 
-@budget(15)
-@given(case=frictional_mechanisms(), data=st.data())
-def test_friction_two_step_equals_simultaneous(case, data, workdir):
-    mech = _load(case, workdir)
-    STATS["examples:friction_two_step_vs_simultaneous"] += 1
+def both_methods(mech, data):
+    """A drawn motion and end-effector load through the numpy two-step method and the
+    simultaneous method: (two-step, simultaneous, the "did not converge" warnings)."""
     theta, theta_d, theta_dd = data.draw(motions(mech.n_primary), label="motion")
     lf, lm = _extra_load(data, len(theta))
 
@@ -48,7 +46,30 @@ def test_friction_two_step_equals_simultaneous(case, data, workdir):
         warnings.simplefilter("always")
         ref = run(method="two-step", engine="numpy")
         sim = run(method="simultaneous")
-    locked = [str(w.message) for w in caught if "did not converge" in str(w.message)]
+    return ref, sim, [str(w.message) for w in caught if "did not converge" in str(w.message)]
+
+
+def check_losses(ref, sim) -> None:
+    """The two-step fixed point converged, every loss >= 0, the power balance
+    P_in - dE/dt - P_loss = 0 and the two methods' total loss power agree."""
+    fr = ref.friction
+    assert fr.change <= 1e-12
+    for loss in (fr.mesh_loss, fr.bearing_loss, fr.rotor_loss):
+        assert loss.size == 0 or loss.min() >= 0
+    scale = max(np.abs(ref.motor_power.array).max(initial=0), FLOOR)
+    if fr.reducer_loss is not None:
+        assert fr.reducer_loss.min() >= -1e-12 * scale
+    assert np.abs(ref.power_residual).max() <= 1e-9 * scale
+    peak = max(np.abs(sim.friction.power_loss).max(), FLOOR)
+    assert np.abs(fr.power_loss - sim.friction.power_loss).max() <= REL * peak
+
+
+@budget(15)
+@given(case=frictional_mechanisms(), data=st.data())
+def test_friction_two_step_equals_simultaneous(case, data, workdir):
+    mech = _load(case, workdir)
+    STATS["examples:friction_two_step_vs_simultaneous"] += 1
+    ref, sim, locked = both_methods(mech, data)
     if locked:
         # a self-locking case (no fixed point: bearing friction grows faster than the
         # load it causes): both methods must say so, and the case is counted, not compared
@@ -61,14 +82,7 @@ def test_friction_two_step_equals_simultaneous(case, data, workdir):
                        case)
     assert not diff, diff
     if mech.has_friction:
-        fr = ref.friction
-        assert fr.change <= 1e-12
-        for loss in (fr.mesh_loss, fr.bearing_loss, fr.rotor_loss):
-            assert loss.size == 0 or loss.min() >= 0
-        scale = max(np.abs(ref.motor_power.array).max(initial=0), FLOOR)
-        assert np.abs(ref.power_residual).max() <= 1e-9 * scale
-        peak = max(np.abs(sim.friction.power_loss).max(), FLOOR)
-        assert np.abs(fr.power_loss - sim.friction.power_loss).max() <= REL * peak
+        check_losses(ref, sim)
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")

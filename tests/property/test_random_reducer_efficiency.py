@@ -6,17 +6,14 @@ every loss >= 0, the power balance P_in - dE/dt - P_loss = 0."""
 from __future__ import annotations
 
 import copy
-import warnings
 
 import numpy as np
 from hypothesis import assume, given, strategies as st
 
-import grmtool
-
 from .conftest import budget
-from .strategies import STATS, mechanisms, motions
-from .test_random_mechanisms import (FLOOR, REL, _extra_load, differences, load, outputs,  # noqa: F401
-                                     workdir)
+from .strategies import STATS, mechanisms
+from .test_friction_random import both_methods, check_losses
+from .test_random_mechanisms import REL, differences, load, outputs, workdir  # noqa: F401
 
 
 @budget(20)
@@ -35,18 +32,8 @@ def test_reducer_efficiency_two_step_equals_simultaneous(case, data, workdir):
     case = type(case)(raw=raw, info=case.info)
     mech = load(case, workdir)
     STATS["examples:reducer_efficiency_two_step_vs_simultaneous"] += 1
-    theta, theta_d, theta_dd = data.draw(motions(mech.n_primary), label="motion")
-    lf, lm = _extra_load(data, len(theta))
-
-    def run(**kw):
-        return grmtool.inverse_dynamics(mech, theta, theta_d, theta_dd, load_force=lf,
-                                        load_moment=lm, **kw)
-
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        ref = run(method="two-step", engine="numpy")
-        sim = run(method="simultaneous")
-    assert not [w for w in caught if "did not converge" in str(w.message)]
+    ref, sim, locked = both_methods(mech, data)
+    assert not locked
     assert sim.inconsistent is None or not np.any(sim.inconsistent)
     a, b = outputs(ref), outputs(sim)
     a["reducer_torque"], b["reducer_torque"] = ref.reducer_torque.array, sim.reducer_torque.array
@@ -55,11 +42,4 @@ def test_reducer_efficiency_two_step_equals_simultaneous(case, data, workdir):
     diff = differences(a, b, REL, "reducer efficiency: two-step vs simultaneous", case)
     assert not diff, diff
     if mech.has_friction:
-        fr = ref.friction
-        assert fr.change <= 1e-12
-        scale = max(np.abs(ref.motor_power.array).max(initial=0), FLOOR)
-        if fr.reducer_loss is not None:
-            assert fr.reducer_loss.min() >= -1e-12 * scale
-        assert np.abs(ref.power_residual).max() <= 1e-9 * scale
-        peak = max(np.abs(sim.friction.power_loss).max(), FLOOR)
-        assert np.abs(fr.power_loss - sim.friction.power_loss).max() <= REL * peak
+        check_losses(ref, sim)
