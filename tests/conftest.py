@@ -10,8 +10,11 @@ profiles.
 * Hypothesis profiles (``HYPOTHESIS_PROFILE``): ``ci`` (default) is derandomized, so
   that a run tests the same examples every time; ``thorough`` searches at random, with
   the property suite's ten-fold example counts (see tests/property/conftest.py).
-* Markers: ``property`` (tests/property, random mechanisms) and ``slow`` (a test that
-  compiles kernels or starts processes); the fast developer command is
+* Markers: ``property`` (tests/property, random mechanisms), ``slow`` (a test that
+  compiles kernels or starts processes) and ``exhaustive`` (a compiled-kernel check
+  repeated on more mechanisms or random draws than the default run, see
+  tests/kernel_sets.py; pyproject.toml's ``-m "not exhaustive"`` leaves them out, and
+  ``python -m pytest -m exhaustive`` runs them); the fast developer command is
   ``python -m pytest -m "not slow and not property"``.
 """
 from __future__ import annotations
