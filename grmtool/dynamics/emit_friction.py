@@ -23,7 +23,7 @@ friction, an actuator without rotor friction write no code (their pattern is 0).
 """
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from .emit_loads import joint_reaction, mesh_forces, reducer_couples, solve_blocks, subtree_wrenches
 from .emit_motion import Links, joint_frame
@@ -52,6 +52,18 @@ def _hypot(w: Writer, a: Sym, b: Sym) -> str:
     use, measured ~4x slower here; the two differ by an ulp, the reference uses hypot)."""
     a, b = w.let(a, "ha"), w.let(b, "hb")
     return f"np.sqrt({src(a)} * {src(a)} + {src(b)} * {src(b)})"
+
+
+@dataclass(frozen=True)
+class Rounds:
+    """Where the fixed point's round is in a Writer's lines (``lines[start:end]``, the
+    lines of one round of one sample) and the state it carries from round to round
+    (the names it reads from the round before and leaves for the next; the convergence
+    test on ``chg_`` is :func:`.emit._blocked`'s)."""
+
+    start: int
+    end: int
+    carried: list
 
 
 class FrictionStage:
@@ -176,8 +188,7 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
     bs = {j: _assign(w, f"bs_{j}", 0.0) for j in st.fr_joints}
     _assign(w, "chg_", 0.0)
     _assign(w, "it_", 0.0)
-    w.lines.append(f"for itr_ in range(1, {MAX_ITERATIONS + 1}):")
-    w.pad = "    "
+    start = len(w.lines)                 # the round: one pass over a block's samples
     _assign(w, "it_", "itr_ * 1.0")
     for u in range(m):
         _assign(w, tu[u], xs[u])
@@ -205,9 +216,10 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
     for j in st.mu_joints:
         for q, e in enumerate(joint_reaction(w, fm, s_it, j)[:5]):
             _assign(w, fs[j][q], e)
-    w.lines.append(f"    if chg_ <= {SAMPLE_TOLERANCE!r}:")
-    w.lines.append("        break")
-    w.pad = ""
+    carried = ([xs[k] for k in unknowns] + [n for j in st.mu_joints for n in fs[j]]
+               + [tu[u] for u in range(m)] + [cs[u] for u in st.lossy]
+               + [bs[j] for j in st.fr_joints] + ["chg_", "it_"])
+    w.rounds = Rounds(start, len(w.lines), carried)
     # the final step 2 (the same operations as the last round's, all outputs)
     ext = st.moments(cs, bs)
     s_fin, out = step2(w, fm, s0, xs, ext, rows)
