@@ -83,20 +83,30 @@ class FrictionStage:
         # omega_jc (every pair: the mesh input power needs it) and the world direction of w
         self.omega = {u: w.let(total(0.0, *(mul(w.const(fm.fr_rot_j[u, j]), rate[j])
                                             for j in range(J))), "wjc") for u in range(m)}
-        self.tanh_w = {u: w.let(f"np.tanh({src(_div(self.omega[u], ws))})", "thw")
-                       for u in self.lossy}
+        self._tanh: dict[str, Sym] = {}
+        self.tanh_w = {u: self.tanh(_div(self.omega[u], ws), "thw") for u in self.lossy}
         self.w_world = {}
         for u in self.lossy:
             C = s.R[int(fm.gear_c[u])]
             wm = w.lets(matvec(w.consts(fm.mesh_rot[u]), w.consts(fm.fr_w[u])), "wm")
             self.w_world[u] = w.lets(matvec(C, wm), "ww")
         need_reg = set(self.fr_joints) | {int(fm.act_joint[a]) for a in self.rotor_acts}
-        self.reg = {j: w.let(f"np.tanh({src(_div(rate[j], ws))})", "reg") for j in sorted(need_reg)}
+        self.reg = {j: self.tanh(_div(rate[j], ws), "reg") for j in sorted(need_reg)}
         self.rotor = {}
         for a in self.rotor_acts:
             ja = int(fm.act_joint[a])
             v = add(mul(w.const(fm.fr_visc[a]), rate[ja]), mul(w.const(fm.fr_coul[a]), self.reg[ja]))
-            self.rotor[a] = w.let(f"(-{src(v)})", "rot")
+            # an expression, not a name: it reads a tanh, which the blocked kernel
+            # (:func:`.emit._blocked`) computes after the lines before the round
+            self.rotor[a] = f"(-{src(v)})"
+
+    def tanh(self, x: Sym, hint: str) -> Sym:
+        """The name of ``np.tanh(x)``, one per argument (a mesh's rate in its carrier is
+        often a joint's rate)."""
+        key = src(x)
+        if key not in self._tanh:
+            self._tanh[key] = self.w.let(f"np.tanh({key})", hint)
+        return self._tanh[key]
 
     # ------------------------------------------------------------------ one round's terms
     def couples(self, t: dict[int, Sym]) -> dict[int, Sym]:
@@ -124,8 +134,10 @@ class FrictionStage:
             out[j] = w.let(mul(f"(-{src(size)})", self.reg[j]), "bj")
         return out
 
-    def moments(self, c: dict[int, Sym], bearing: dict[int, Sym]) -> dict[int, list[Sym]]:
-        """Per link, the friction moments on it (world), as :func:`.friction.friction_moments`."""
+    def moments(self, c: dict[int, Sym], bearing: dict[int, Sym],
+                rotor_scale: Sym = 1.0) -> dict[int, list[Sym]]:
+        """Per link, the friction moments on it (world), as :func:`.friction.friction_moments`
+        (the rotors' times ``rotor_scale``)."""
         w, fm = self.w, self.fm
         L = fm.parent.shape[0]
         out: dict[int, list[Sym]] = {i: [0.0, 0.0, 0.0] for i in range(L)}
@@ -138,7 +150,7 @@ class FrictionStage:
             a_ = int(fm.joint_act[j])
             axial: Sym = bearing.get(j, 0.0)
             if a_ >= 0 and a_ in self.rotor:
-                axial = add(axial, self.rotor[a_])
+                axial = add(axial, mul(self.rotor[a_], rotor_scale))
             if isinstance(axial, float) and axial == 0.0:
                 continue
             am = w.lets([mul(axial, x) for x in self.axis[j]], "am")
@@ -177,19 +189,20 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
     st = FrictionStage(w, fm, s0, rate)
     m = fm.gear_c.shape[0]
     unknowns = sorted(x0)
-    # the frictionless reactions the first round's bearing friction takes
-    zero = {}
-    s1, _ = step2(w, fm, s0, x0, zero, rows)
-    floc = {j: joint_reaction(w, fm, s1, j)[:5] for j in st.mu_joints}
     xs = {k: _assign(w, f"xs_{k}", x0[k]) for k in unknowns}
-    fs = {j: [_assign(w, f"fs_{j}_{q}", floc[j][q]) for q in range(5)] for j in st.mu_joints}
     tu = {u: _assign(w, f"tu_{u}", 0.0) for u in range(m)}
     cs = {u: _assign(w, f"cs_{u}", 0.0) for u in st.lossy}
     bs = {j: _assign(w, f"bs_{j}", 0.0) for j in st.fr_joints}
     _assign(w, "chg_", 0.0)
     _assign(w, "it_", 0.0)
     start = len(w.lines)                 # the round: one pass over a block's samples
+    # the reactions the bearing friction takes: step 2 of the previous round (its x and
+    # friction moments), in the first round the frictionless one (no friction moment:
+    # the rotor's, known from the start, is scaled by 0)
+    first = w.let("min(it_, 1.0)", "rf")
     _assign(w, "it_", "itr_ * 1.0")
+    s_prev, _ = step2(w, fm, s0, xs, st.moments(cs, bs, first), rows)
+    fs = {j: joint_reaction(w, fm, s_prev, j)[:5] for j in st.mu_joints}
     for u in range(m):
         _assign(w, tu[u], xs[u])
     c = st.couples(tu)
@@ -212,12 +225,7 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
         _assign(w, bs[j], b[j])
     for k in unknowns:
         _assign(w, xs[k], xn[k])
-    s_it, _ = step2(w, fm, s0, xs, ext, rows)
-    for j in st.mu_joints:
-        for q, e in enumerate(joint_reaction(w, fm, s_it, j)[:5]):
-            _assign(w, fs[j][q], e)
-    carried = ([xs[k] for k in unknowns] + [n for j in st.mu_joints for n in fs[j]]
-               + [tu[u] for u in range(m)] + [cs[u] for u in st.lossy]
+    carried = ([xs[k] for k in unknowns] + [tu[u] for u in range(m)] + [cs[u] for u in st.lossy]
                + [bs[j] for j in st.fr_joints] + ["chg_", "it_"])
     w.rounds = Rounds(start, len(w.lines), carried)
     # the final step 2 (the same operations as the last round's, all outputs)
