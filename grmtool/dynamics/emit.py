@@ -50,7 +50,7 @@ from .symbolic import Sym, Writer, s as src
 
 ARGS = "th, thd, thdd, lf, lm, C, O, lo, hi"
 LOOP = "range(lo, hi)"       # (unsigned indices measured no faster)
-BLOCK = 64                   # samples per block of a kernel with the friction fixed point
+BLOCK = 32                   # samples per block of a kernel with the friction fixed point
 
 
 @dataclass(frozen=True)
@@ -166,6 +166,7 @@ def _renamed(lines: list[str], env: dict[str, str], taken: set[str]) -> list[str
     return out
 
 
+_STORE = re.compile(r"^O\[(\d+), s\] = ")
 _TANH = re.compile(r"^([A-Za-z_]\w*) = np\.tanh\((.*)\)$")
 
 # exp(r), |r| <= ln2/2: fdlibm's e_exp.c (the Remez polynomial of its rational form)
@@ -225,6 +226,11 @@ def _blocked(w: Writer, stores: list[str]) -> str:
     single assignment (:func:`_renamed`).
     """
     r = w.rounds
+    # pass 3 writes the block's outputs to Ob (rows of BLOCK samples), a plain copy loop
+    # then to O: stores to ~100 rows of O, at a stride LLVM does not know, would need more
+    # run-time overlap checks than it makes, and pass 3 stayed scalar
+    out_rows = [int(_STORE.match(ln).group(1)) for ln in stores]
+    stores = [_STORE.sub(r"Ob[\1, i] = ", ln) for ln in stores]
     pass1, rnd, pass3 = w.lines[:r.start], w.lines[r.start:r.end], w.lines[r.end:] + stores
     carried = list(r.carried)
     # each tanh: pass 1 writes its argument to W, a loop over those rows makes it tanh
@@ -247,7 +253,7 @@ def _blocked(w: Writer, stores: list[str]) -> str:
     row = {n: i for i, n in enumerate(names)}
     done = len(names)
     B = BLOCK
-    taken = {"i", "s", "n", "b0", "W", "ulo", "uhi", "ub", "over", "act_", "dn_", "nd_", "itr_",
+    taken = {"i", "s", "n", "b0", "W", "Ob", "ulo", "uhi", "ub", "over", "act_", "dn_", "nd_", "itr_",
              "k", "x_", "ax_", "big_", "y_", "kf_", "hi_", "lo_", "r_", "z_", "c_", "q_", "e_", "m_",
              "th_"}
 
@@ -292,6 +298,16 @@ def _blocked(w: Writer, stores: list[str]) -> str:
         env[n] = _renamed([f"{n} = 0"], {}, taken)[0].split(" = ")[0]
         out.append(f"{p8}{env[n]} = {at(n)}")
     out += [p8 + ln for ln in _renamed(pass3, env, taken)]
+    runs: list[list[int]] = []
+    for k in sorted(set(out_rows)):
+        if runs and runs[-1][1] == k:
+            runs[-1][1] = k + 1
+        else:
+            runs.append([k, k + 1])
+    for a, b in runs:
+        out += [f"{p4}for k in range({a}, {b}):", f"{p8}for i in range(n):",
+                f"{p12}O[k, b0 + i] = Ob[k, i]"]
+    out.insert(0, f"    Ob = np.empty(({max(out_rows, default=0) + 1}, {B}))")
     return "\n".join(out)
 
 
