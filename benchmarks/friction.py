@@ -4,8 +4,8 @@ machine). Usage: python benchmarks/friction.py [samples]  (default 20000).
 
 Then the same for the generated kernel (``--kernel``, default on: the full two-step
 outputs of ``grmtool.dynamics.kernels.run``, one thread, compiled first, the best of
-three), with typical friction (``with_friction``) and on the shipped lossy Bendix wrist,
-at 10x the samples."""
+seven runs of each, frictionless and lossy interleaved), with typical friction
+(``with_friction``) and on the shipped lossy Bendix wrist, at 10x the samples."""
 from __future__ import annotations
 
 import sys
@@ -72,8 +72,10 @@ def kernel_rows(N: int) -> None:
         outs = {}
         for m in (plain, lossy):             # compile (or load) first, outputs allocated
             outs[id(m)] = kernels.run(m, "literal", *th)
-        t0 = best(lambda: kernels.run(plain, "literal", *th, out=outs[id(plain)]))
-        t1 = best(lambda: kernels.run(lossy, "literal", *th, out=outs[id(lossy)]))
+        t0 = t1 = np.inf                     # interleaved: a shared machine's load
+        for _ in range(7):                   # changes by the second, hits both alike
+            t0 = min(t0, best(lambda: kernels.run(plain, "literal", *th, out=outs[id(plain)]), 1))
+            t1 = min(t1, best(lambda: kernels.run(lossy, "literal", *th, out=outs[id(lossy)]), 1))
         rounds = float(outs[id(lossy)]["fr_iterations"].mean())
         print(f"| {name} | {N / t0:,.0f} | {N / t1:,.0f} | {t0 / t1:.2f} | {rounds:.2f} |")
 

@@ -4,7 +4,8 @@ compiles (:mod:`.kernels` loads and runs it).
 
 The loops over links, joints, meshes and step-1 blocks are unrolled when the source is
 written, and one loop over the samples holds all of a sample's state in local variables
-(registers), which LLVM vectorises across samples. Cosine and sine of the joint angles
+(registers); a kernel with friction runs in blocks of samples instead, its fixed point
+one loop over the block per round, vectorised across samples (:func:`_blocked`). Cosine and sine of the joint angles
 are computed in that loop too (fdlibm's polynomials, :data:`.emit_motion.SINCOS`), or,
 for angles beyond :data:`.emit_motion.TRIG_LIMIT`, by the C library (``trig="libm"``).
 The stages are written by :mod:`.emit_motion` (kinematics, inertia wrenches, the

@@ -1,13 +1,16 @@
 """The generated kernels' friction stage (see :mod:`.emit`; the laws of
 :mod:`.friction`, docs/theory.md section 10): after the frictionless step 1 and step 2,
-each sample iterates both steps to its own fixed point, inside the sample loop.
+each sample iterates both steps to its own fixed point. This module writes one sample's
+lines (before the round, one round, after it; :class:`Rounds` marks them);
+:func:`.emit._blocked` lays them out in blocks of samples, one vectorised loop per round.
 
-Per round (as :func:`.two_step.two_step_with_friction`): the mesh couples ``c`` from the
-tangential forces of the previous round, the bearing friction from its joint-frame
-reactions (rotor friction and drag do not depend on the loads: computed once), the
+Per round (as :func:`.two_step.two_step_with_friction`): step 2 of the previous round's
+unknowns less its friction moments (in the first round the frictionless step 2: the
+rotors' moments, known from the start, scaled by 0), the mesh couples ``c`` from the
+tangential forces of the previous round, the bearing friction from the joint-frame
+reactions of that step 2 (rotor friction and drag do not depend on the loads), the
 friction moments on the links, step 1 with ``rhs = rhs0 - axis . (subtree sum of the
-friction moments)`` (the same block inverses) and step 2 with the link moments less the
-friction moments. The round ends the iteration when
+friction moments)`` (the same block inverses). The round ends the iteration when
 ``max|delta| <= SAMPLE_TOLERANCE * max|new|`` (1e-13) for the tangential forces and for
 the other unknowns (motor and reducer torques) of this sample: the reference's criterion
 is a change of 1e-12 (:data:`.friction.TOLERANCE`) relative to the peak over *all*
