@@ -52,6 +52,11 @@ from .symbolic import Sym, Writer, s as src
 ARGS = "th, thd, thdd, lf, lm, C, O, lo, hi"
 LOOP = "range(lo, hi)"       # (unsigned indices measured no faster)
 BLOCK = 32                   # samples per block of a kernel with the friction fixed point
+# a friction kernel's lines before the round longer than this stay a scalar loop: measured
+# as fast as vectorised on bendix-wrist and reducer-arm-sized (its gathers of the inputs),
+# and LLVM then takes ~1 s (bendix) to ~5 s (reducer arm) less to compile it; shorter
+# ones vectorise (spur-1dof 1.5x, paper-3dof 1.15x faster)
+VECTOR_PASS1_LINES = 600
 
 
 @dataclass(frozen=True)
@@ -223,8 +228,9 @@ def _blocked(w: Writer, stores: list[str]) -> str:
        outputs.
 
     The sample indices are unsigned (numba then writes no wrap-around of a negative
-    index, which kept LLVM from vectorising these loops), and every pass is written in
-    single assignment (:func:`_renamed`).
+    index, which kept LLVM from vectorising these loops; pass 1 longer than
+    :data:`VECTOR_PASS1_LINES` takes a signed one and stays scalar), and every pass is
+    written in single assignment (:func:`_renamed`).
     """
     r = w.rounds
     # pass 3 writes the block's outputs to Ob (rows of BLOCK samples), a plain copy loop
@@ -266,7 +272,7 @@ def _blocked(w: Writer, stores: list[str]) -> str:
            "    for b0 in range(ulo, uhi, ub):",
            f"{p4}n = min(ub, uhi - b0)",
            f"{p4}for i in range(n):",
-           f"{p8}s = b0 + i"]
+           f"{p8}s = b0 + i" if len(pass1) <= VECTOR_PASS1_LINES else f"{p8}s = numba.int64(b0 + i)"]
     env: dict[str, str] = {}
     out += [p8 + ln for ln in _renamed(pass1, env, taken)]
     out += [f"{p8}{at(n)} = {env[n]}" for n in names] + [f"{p8}{at('_done')} = 0.0"]
