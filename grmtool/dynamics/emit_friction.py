@@ -1,13 +1,16 @@
 """The generated kernels' friction stage (see :mod:`.emit`; the laws of
 :mod:`.friction`, docs/theory.md section 10): after the frictionless step 1 and step 2,
-each sample iterates both steps to its own fixed point, inside the sample loop.
+each sample iterates both steps to its own fixed point. This module writes one sample's
+lines (before the round, one round, after it; :class:`Rounds` marks them);
+:func:`.emit._blocked` lays them out in blocks of samples, one vectorised loop per round.
 
-Per round (as :func:`.two_step.two_step_with_friction`): the mesh couples ``c`` from the
-tangential forces of the previous round, the bearing friction from its joint-frame
-reactions (rotor friction and drag do not depend on the loads: computed once), the
+Per round (as :func:`.two_step.two_step_with_friction`): step 2 of the previous round's
+unknowns less its friction moments (in the first round the frictionless step 2: the
+rotors' moments, known from the start, scaled by 0), the mesh couples ``c`` from the
+tangential forces of the previous round, the bearing friction from the joint-frame
+reactions of that step 2 (rotor friction and drag do not depend on the loads), the
 friction moments on the links, step 1 with ``rhs = rhs0 - axis . (subtree sum of the
-friction moments)`` (the same block inverses) and step 2 with the link moments less the
-friction moments. The round ends the iteration when
+friction moments)`` (the same block inverses). The round ends the iteration when
 ``max|delta| <= SAMPLE_TOLERANCE * max|new|`` (1e-13) for the tangential forces and for
 the other unknowns (motor and reducer torques) of this sample: the reference's criterion
 is a change of 1e-12 (:data:`.friction.TOLERANCE`) relative to the peak over *all*
@@ -23,7 +26,7 @@ friction, an actuator without rotor friction write no code (their pattern is 0).
 """
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 from .emit_loads import joint_reaction, mesh_forces, reducer_couples, solve_blocks, subtree_wrenches
 from .emit_motion import Links, joint_frame
@@ -54,6 +57,18 @@ def _hypot(w: Writer, a: Sym, b: Sym) -> str:
     return f"np.sqrt({src(a)} * {src(a)} + {src(b)} * {src(b)})"
 
 
+@dataclass(frozen=True)
+class Rounds:
+    """Where the fixed point's round is in a Writer's lines (``lines[start:end]``, the
+    lines of one round of one sample) and the state it carries from round to round
+    (the names it reads from the round before and leaves for the next; the convergence
+    test on ``chg_`` is :func:`.emit._blocked`'s)."""
+
+    start: int
+    end: int
+    carried: list
+
+
 class FrictionStage:
     """The constant parts of the friction model and the state carried between rounds."""
 
@@ -71,20 +86,30 @@ class FrictionStage:
         # omega_jc (every pair: the mesh input power needs it) and the world direction of w
         self.omega = {u: w.let(total(0.0, *(mul(w.const(fm.fr_rot_j[u, j]), rate[j])
                                             for j in range(J))), "wjc") for u in range(m)}
-        self.tanh_w = {u: w.let(f"np.tanh({src(_div(self.omega[u], ws))})", "thw")
-                       for u in self.lossy}
+        self._tanh: dict[str, Sym] = {}
+        self.tanh_w = {u: self.tanh(_div(self.omega[u], ws), "thw") for u in self.lossy}
         self.w_world = {}
         for u in self.lossy:
             C = s.R[int(fm.gear_c[u])]
             wm = w.lets(matvec(w.consts(fm.mesh_rot[u]), w.consts(fm.fr_w[u])), "wm")
             self.w_world[u] = w.lets(matvec(C, wm), "ww")
         need_reg = set(self.fr_joints) | {int(fm.act_joint[a]) for a in self.rotor_acts}
-        self.reg = {j: w.let(f"np.tanh({src(_div(rate[j], ws))})", "reg") for j in sorted(need_reg)}
+        self.reg = {j: self.tanh(_div(rate[j], ws), "reg") for j in sorted(need_reg)}
         self.rotor = {}
         for a in self.rotor_acts:
             ja = int(fm.act_joint[a])
             v = add(mul(w.const(fm.fr_visc[a]), rate[ja]), mul(w.const(fm.fr_coul[a]), self.reg[ja]))
-            self.rotor[a] = w.let(f"(-{src(v)})", "rot")
+            # an expression, not a name: it reads a tanh, which the blocked kernel
+            # (:func:`.emit._blocked`) computes after the lines before the round
+            self.rotor[a] = f"(-{src(v)})"
+
+    def tanh(self, x: Sym, hint: str) -> Sym:
+        """The name of ``np.tanh(x)``, one per argument (a mesh's rate in its carrier is
+        often a joint's rate)."""
+        key = src(x)
+        if key not in self._tanh:
+            self._tanh[key] = self.w.let(f"np.tanh({key})", hint)
+        return self._tanh[key]
 
     # ------------------------------------------------------------------ one round's terms
     def couples(self, t: dict[int, Sym]) -> dict[int, Sym]:
@@ -92,10 +117,9 @@ class FrictionStage:
         out = {}
         for u in self.lossy:
             sg = w.let(f"(np.sign({src(t[u])}) * {self.tanh_w[u]})", "sg")
-            fac = add(_div(mul(0.5, add(1.0, sg)), w.const(fm.fr_dplus[u])),
-                      _div(mul(0.5, sub(1.0, sg)), w.const(fm.fr_dminus[u])))
-            c = mul(mul(mul(f"(-{sg})", w.const(fm.fr_radius[u])), t[u]), w.const(fm.fr_loss[u]))
-            out[u] = w.let(mul(c, w.let(fac, "fac")), "cf")
+            fac = add(mul(w.const(fm.fr_cplus[u]), add(1.0, sg)),
+                      mul(w.const(fm.fr_cminus[u]), sub(1.0, sg)))
+            out[u] = w.let(mul(mul(f"(-{sg})", t[u]), w.let(fac, "fac")), "cf")
         return out
 
     def bearings(self, floc: dict[int, list[Sym]]) -> dict[int, Sym]:
@@ -103,17 +127,19 @@ class FrictionStage:
         w, fm = self.w, self.fm
         out = {}
         for j in self.fr_joints:
-            d = w.const(fm.fr_dia[j])
             size: Sym = w.const(fm.fr_drag[j])
             if j in self.mu_joints:
                 fx, fy, fz, mx, my = floc[j]
-                P = add(add(_hypot(w, fx, fy), f"abs({src(fz)})"), _div(mul(2.0, _hypot(w, mx, my)), d))
-                size = add(_div(mul(mul(w.const(fm.fr_mu[j]), w.let(P, "P")), d), 2.0), size)
+                force = w.let(add(_hypot(w, fx, fy), f"abs({src(fz)})"), "P")
+                size = add(add(mul(w.const(fm.fr_mud2[j]), force),
+                               mul(w.const(fm.fr_mu[j]), _hypot(w, mx, my))), size)
             out[j] = w.let(mul(f"(-{src(size)})", self.reg[j]), "bj")
         return out
 
-    def moments(self, c: dict[int, Sym], bearing: dict[int, Sym]) -> dict[int, list[Sym]]:
-        """Per link, the friction moments on it (world), as :func:`.friction.friction_moments`."""
+    def moments(self, c: dict[int, Sym], bearing: dict[int, Sym],
+                rotor_scale: Sym = 1.0) -> dict[int, list[Sym]]:
+        """Per link, the friction moments on it (world), as :func:`.friction.friction_moments`
+        (the rotors' times ``rotor_scale``)."""
         w, fm = self.w, self.fm
         L = fm.parent.shape[0]
         out: dict[int, list[Sym]] = {i: [0.0, 0.0, 0.0] for i in range(L)}
@@ -126,7 +152,7 @@ class FrictionStage:
             a_ = int(fm.joint_act[j])
             axial: Sym = bearing.get(j, 0.0)
             if a_ >= 0 and a_ in self.rotor:
-                axial = add(axial, self.rotor[a_])
+                axial = add(axial, mul(self.rotor[a_], rotor_scale))
             if isinstance(axial, float) and axial == 0.0:
                 continue
             am = w.lets([mul(axial, x) for x in self.axis[j]], "am")
@@ -165,20 +191,20 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
     st = FrictionStage(w, fm, s0, rate)
     m = fm.gear_c.shape[0]
     unknowns = sorted(x0)
-    # the frictionless reactions the first round's bearing friction takes
-    zero = {}
-    s1, _ = step2(w, fm, s0, x0, zero, rows)
-    floc = {j: joint_reaction(w, fm, s1, j)[:5] for j in st.mu_joints}
     xs = {k: _assign(w, f"xs_{k}", x0[k]) for k in unknowns}
-    fs = {j: [_assign(w, f"fs_{j}_{q}", floc[j][q]) for q in range(5)] for j in st.mu_joints}
     tu = {u: _assign(w, f"tu_{u}", 0.0) for u in range(m)}
     cs = {u: _assign(w, f"cs_{u}", 0.0) for u in st.lossy}
     bs = {j: _assign(w, f"bs_{j}", 0.0) for j in st.fr_joints}
     _assign(w, "chg_", 0.0)
     _assign(w, "it_", 0.0)
-    w.lines.append(f"for itr_ in range(1, {MAX_ITERATIONS + 1}):")
-    w.pad = "    "
+    start = len(w.lines)                 # the round: one pass over a block's samples
+    # the reactions the bearing friction takes: step 2 of the previous round (its x and
+    # friction moments), in the first round the frictionless one (no friction moment:
+    # the rotor's, known from the start, is scaled by 0)
+    first = w.let("min(it_, 1.0)", "rf")
     _assign(w, "it_", "itr_ * 1.0")
+    s_prev, _ = step2(w, fm, s0, xs, st.moments(cs, bs, first), rows)
+    fs = {j: joint_reaction(w, fm, s_prev, j)[:5] for j in st.mu_joints}
     for u in range(m):
         _assign(w, tu[u], xs[u])
     c = st.couples(tu)
@@ -201,13 +227,9 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
         _assign(w, bs[j], b[j])
     for k in unknowns:
         _assign(w, xs[k], xn[k])
-    s_it, _ = step2(w, fm, s0, xs, ext, rows)
-    for j in st.mu_joints:
-        for q, e in enumerate(joint_reaction(w, fm, s_it, j)[:5]):
-            _assign(w, fs[j][q], e)
-    w.lines.append(f"    if chg_ <= {SAMPLE_TOLERANCE!r}:")
-    w.lines.append("        break")
-    w.pad = ""
+    carried = ([xs[k] for k in unknowns] + [tu[u] for u in range(m)] + [cs[u] for u in st.lossy]
+               + [bs[j] for j in st.fr_joints] + ["chg_", "it_"])
+    w.rounds = Rounds(start, len(w.lines), carried)
     # the final step 2 (the same operations as the last round's, all outputs)
     ext = st.moments(cs, bs)
     s_fin, out = step2(w, fm, s0, xs, ext, rows)
