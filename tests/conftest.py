@@ -7,6 +7,10 @@ profiles.
   (``-n 2`` in pyproject.toml); they share that folder (the kernel cache is safe for
   concurrent compiles). ``GRMTOOL_TEST_CACHE_DIR=DIR`` keeps it in DIR
   instead, across sessions (a developer's faster reruns; CI does not set it).
+* BLAS runs on one thread (``OPENBLAS_NUM_THREADS=1``, unless set): the two workers
+  already use both cores, and OpenBLAS's threads spin while they wait, which multiplied
+  the CPU time of the simultaneous method's small solves (a property test took 238 s of
+  CPU instead of ~5 s next to the other worker's kernel compiles).
 * Hypothesis profiles (``HYPOTHESIS_PROFILE``): ``ci`` (default) is derandomized, so
   that a run tests the same examples every time; ``thorough`` searches at random, with
   the property suite's ten-fold example counts (see tests/property/conftest.py).
@@ -37,6 +41,8 @@ else:
     KERNEL_CACHE = Path(tempfile.mkdtemp(prefix="grmtool-test-kernels-"))
     os.environ["GRMTOOL_TEST_SESSION_CACHE"] = str(KERNEL_CACHE)
 os.environ["GRMTOOL_CACHE_DIR"] = str(KERNEL_CACHE)
+for _blas in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_blas, "1")
 os.environ.setdefault("HYPOTHESIS_PROFILE", "ci")
 
 from hypothesis import settings  # noqa: E402
