@@ -182,7 +182,10 @@ TANH_ONE = 22.0       # |x| >= this: tanh(x) = +-1 in double precision (as the C
 
 
 def tanh_lines(x: str, out: str) -> list[str]:
-    """Lines setting ``out`` to tanh(``x``) without a call or a branch, so that a loop of
+    """NOT used by the kernels at present (:func:`_blocked` calls the C library's tanh: the
+    few-ulp differences of this one from the reference's put a random mechanism of
+    tests/property/test_friction_random.py over its 1e-12; kept, tested, for a later
+    try). Lines setting ``out`` to tanh(``x``) without a call or a branch, so that a loop of
     them vectorises (the C library's tanh, called per sample, was ~30 ns a call, a
     quarter of a friction kernel's time): with a = min(|x|, 22) and t = exp(-2a) (fdlibm's
     reduction by ln 2 and polynomial, 2**k from its bits), tanh|x| = (1 - t)/(1 + t), or
@@ -281,7 +284,7 @@ def _blocked(w: Writer, stores: list[str]) -> str:
         out += [f"{p4}for k in range({row[tanh[0]]}, {row[tanh[0]] + len(tanh)}):",
                 f"{p8}for i in range(ub):",
                 f"{p12}x_ = W[k, i]"]
-        out += [p12 + ln for ln in tanh_lines("x_", "W[k, i]")]
+        out.append(f"{p12}W[k, i] = np.tanh(x_)")
     out += [f"{p4}for itr_ in range(1, {MAX_ITERATIONS + 1}):",
             f"{p8}act_ = 0",
             f"{p8}for i in range(ub):",

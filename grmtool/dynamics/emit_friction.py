@@ -117,9 +117,10 @@ class FrictionStage:
         out = {}
         for u in self.lossy:
             sg = w.let(f"(np.sign({src(t[u])}) * {self.tanh_w[u]})", "sg")
-            fac = add(mul(w.const(fm.fr_cplus[u]), add(1.0, sg)),
-                      mul(w.const(fm.fr_cminus[u]), sub(1.0, sg)))
-            out[u] = w.let(mul(mul(f"(-{sg})", t[u]), w.let(fac, "fac")), "cf")
+            fac = add(_div(mul(0.5, add(1.0, sg)), w.const(fm.fr_dplus[u])),
+                      _div(mul(0.5, sub(1.0, sg)), w.const(fm.fr_dminus[u])))
+            c = mul(mul(mul(f"(-{sg})", w.const(fm.fr_radius[u])), t[u]), w.const(fm.fr_loss[u]))
+            out[u] = w.let(mul(c, w.let(fac, "fac")), "cf")
         return out
 
     def bearings(self, floc: dict[int, list[Sym]]) -> dict[int, Sym]:
@@ -127,12 +128,12 @@ class FrictionStage:
         w, fm = self.w, self.fm
         out = {}
         for j in self.fr_joints:
+            d = w.const(fm.fr_dia[j])
             size: Sym = w.const(fm.fr_drag[j])
             if j in self.mu_joints:
                 fx, fy, fz, mx, my = floc[j]
-                force = w.let(add(_hypot(w, fx, fy), f"abs({src(fz)})"), "P")
-                size = add(add(mul(w.const(fm.fr_mud2[j]), force),
-                               mul(w.const(fm.fr_mu[j]), _hypot(w, mx, my))), size)
+                P = add(add(_hypot(w, fx, fy), f"abs({src(fz)})"), _div(mul(2.0, _hypot(w, mx, my)), d))
+                size = add(_div(mul(mul(w.const(fm.fr_mu[j]), w.let(P, "P")), d), 2.0), size)
             out[j] = w.let(mul(f"(-{src(size)})", self.reg[j]), "bj")
         return out
 

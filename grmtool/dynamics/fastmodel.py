@@ -70,9 +70,6 @@ class FastModel:
     fr_drag: np.ndarray      # (J,) drag torque
     fr_visc: np.ndarray      # (n_act,) rotor viscous b
     fr_coul: np.ndarray      # (n_act,) rotor Coulomb tau_c
-    fr_cplus: np.ndarray     # (m,) (1 - eta) r_j / (2 D+): c = -s t (cplus (1+s) + cminus (1-s))
-    fr_cminus: np.ndarray    # (m,) (1 - eta) r_j / (2 D-)
-    fr_mud2: np.ndarray      # (J,) mu d / 2: M = mu d/2 (F_r + F_a) + mu M_tilt + drag
 
 
 def fast_model(mech) -> FastModel:
@@ -125,7 +122,7 @@ def _friction_fields(mech, f) -> dict:
         return dict(fr_on=f([0], np.int64), fr_ws=z(1), fr_loss=z(m), fr_w=z(m, 3),
                     fr_dplus=z(m), fr_dminus=z(m), fr_kappa=z(m), fr_radius=z(m),
                     fr_rot_j=z(m, J), fr_mu=z(J), fr_dia=z(J), fr_drag=z(J), fr_visc=z(na),
-                    fr_coul=z(na), fr_cplus=z(m), fr_cminus=z(m), fr_mud2=z(J))
+                    fr_coul=z(na))
     gs = mech.gears
     return dict(fr_on=f([1], np.int64), fr_ws=f([fr.speed_scale]),
                 fr_loss=f(1.0 - fr.mesh_efficiency), fr_w=f(fr.couple_dir.reshape(m, 3)),
@@ -133,19 +130,7 @@ def _friction_fields(mech, f) -> dict:
                 fr_kappa=f(fr.mesh_kappa), fr_radius=f(gs.radius_j),
                 fr_rot_j=f(np.reshape(gs.rotation_j, (m, J))), fr_mu=f(fr.bearing_mu),
                 fr_dia=f(fr.bearing_diameter), fr_drag=f(fr.bearing_drag),
-                fr_visc=f(fr.rotor_viscous), fr_coul=f(fr.rotor_coulomb),
-                # the couple's and the bearing's constant factors, so that a fixed-point
-                # round divides by no constant (a division is ~10x a product in the
-                # vectorised round; the products differ from the reference's by an ulp)
-                fr_cplus=f(_lossy_factor(fr, gs, fr.mesh_d_plus)),
-                fr_cminus=f(_lossy_factor(fr, gs, fr.mesh_d_minus)),
-                fr_mud2=f(fr.bearing_mu * fr.bearing_diameter / 2))
-
-
-def _lossy_factor(fr, gs, d) -> np.ndarray:
-    loss = 1.0 - np.asarray(fr.mesh_efficiency, dtype=float)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        return np.where(loss != 0.0, loss * np.asarray(gs.radius_j) / (2.0 * np.asarray(d)), 0.0)
+                fr_visc=f(fr.rotor_viscous), fr_coul=f(fr.rotor_coulomb))
 
 
 def _per_mechanism(store: dict, mech) -> dict:
