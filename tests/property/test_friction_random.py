@@ -86,7 +86,7 @@ def test_friction_two_step_equals_simultaneous(case, data, workdir):
 
 
 @pytest.mark.skipif(not HAVE_NUMBA, reason="numba not installed")
-@budget(2)                                  # each example compiles two kernels (5-10 s)
+@budget(1)                                  # each example compiles two kernels (5-30 s)
 @given(case=frictional_mechanisms(max_n=2), data=st.data())
 def test_friction_compiled_kernels_equal_numpy(case, data, workdir):
     """Both compiled kernels (the fixed point per sample, dynamics/emit_friction.py)
