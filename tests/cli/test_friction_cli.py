@@ -81,7 +81,8 @@ def test_friction_model_is_immutable():
             getattr(fm, name)[0] = 0.0
 
 
-@pytest.mark.slow                    # compiles kernels
+@pytest.mark.slow                    # compiles two friction kernels (the default run has
+@pytest.mark.exhaustive              # bendix-wrist's in tests/crosscheck/test_friction_compiled.py)
 def test_compiled_engines_equal_numpy(tmp_path):
     """Friction runs in both compiled kernels: the same tables (every column, the loss
     columns included, 1e-12 of each column's peak) and the same summary "friction"."""

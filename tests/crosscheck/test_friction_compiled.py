@@ -58,14 +58,16 @@ def _cases():
     # with both coefficient sets (one compile per mechanism and set), the generated
     # kernel on the typical set (it does the same operations from the same generator;
     # test_shipped_lossy_file runs it on the lossy wrist file too). The default run: the
-    # typical set on tests/kernel_sets.py's mechanisms, the generated kernel on a spur
-    # pair, an idler chain and a bevel wrist, the lossy set on a spur pair and the
-    # paper's arm; the rest in the exhaustive run
+    # typical set on tests/kernel_sets.py's mechanisms but the reducer arm (its friction
+    # kernels take 25-30 s to compile), the generated kernel on a spur pair, an idler
+    # chain and a bevel wrist, the lossy set on a spur pair and the paper's arm; the
+    # rest in the exhaustive run
     sets = (("typical", {}), ("lossy", {"efficiency": 0.9, "bearing_mu": 0.004}))
     for path in SHIPPED:
         for name, coeffs in sets:
             for engine in (("generated", "compiled") if name == "typical" else ("compiled",)):
-                default = {("typical", "compiled"): DEFAULT,
+                default = {("typical", "compiled"): tuple(d for d in DEFAULT
+                                                          if d != "reducer-arm-sized"),
                            ("typical", "generated"): ("spur-1dof", "planar-2dof-idler",
                                                       "bendix-wrist"),
                            ("lossy", "compiled"): ("spur-1dof", "paper-3dof")}[name, engine]
@@ -89,6 +91,7 @@ def test_compiled_equals_numpy_with_friction(path, coeffs, engine):
     assert r.friction.change <= 1e-12 and r.friction.iterations <= 40
 
 
+@pytest.mark.exhaustive            # (two more friction kernels; bendix-wrist-typical above)
 def test_shipped_lossy_file():
     mech = grmtool.load_mechanism(FRICTION)
     th = motion(mech, N=211, seed=9)

@@ -224,7 +224,9 @@ def test_sweep_error_names_file_key_line(tmp_path):
 
 
 @pytest.mark.slow
-def test_every_engine_gives_the_same_row(tmp_path):
+@pytest.mark.parametrize("engines", [("numpy", "auto", "compiled"), pytest.param(
+    ("numpy", "generated"), marks=pytest.mark.exhaustive, id="generated")])
+def test_every_engine_gives_the_same_row(tmp_path, engines):
     """``--engine auto|generated|compiled|numpy``: one variant, the same metrics (auto is
     the generic compiled kernel in a sweep; generated compiles this variant's kernel)."""
     from grmtool.dynamics.fast import HAVE_NUMBA
@@ -235,7 +237,7 @@ parameters:
   - {path: links.hand.mass, values: [2.25]}
 metrics: [rms_torque, peak_tilt]
 """)
-    rows = {e: run_in_process(plan, engine=e)[0] for e in ("numpy", "auto", "compiled", "generated")}
+    rows = {e: run_in_process(plan, engine=e)[0] for e in engines}
     ref = rows.pop("numpy")
     assert ref["status"] == "ok"
     keys = [k for k in ref if k.startswith(("rms_torque.", "peak_tilt."))]
