@@ -3,8 +3,7 @@ branch-free form of. Imported by a kernel's module only (it imports numba).
 
 ``select(flag, a, b)``: ``a`` where ``flag != 0``, else ``b`` (floats), one LLVM
 ``select``; ``le(a, b)``: 1.0 where ``a <= b``, else 0.0; ``is_zero(a)``: 1 where
-``a == 0``, else 0 (an integer, to count); ``pow2(k)``: 2**k for an integral float
-``k`` in the normal range (-1022..1023), built from its bits. Python's ``a if c else b`` is a branch in numba's IR: two more blocks per
+``a == 0``, else 0 (an integer, to count). Python's ``a if c else b`` is a branch in numba's IR: two more blocks per
 use, and numba's compile passes (its SSA reconstruction, the liveness of every
 variable) cost per block times per variable; a friction kernel's round selects a few
 dozen values (:func:`.emit._blocked`).
@@ -48,17 +47,4 @@ def is_zero(typingctx, a):
     return types.int64(a), codegen
 
 
-@intrinsic
-def pow2(typingctx, k):
-    if k != types.float64:
-        return None
-
-    def codegen(context, builder, sig, args):
-        (x,) = args
-        i64 = context.get_value_type(types.int64)
-        bits = builder.shl(builder.add(builder.fptosi(x, i64), i64(1023)), i64(52))
-        return builder.bitcast(bits, x.type)
-    return types.float64(k), codegen
-
-
-__all__ = ["is_zero", "le", "pow2", "select"]
+__all__ = ["is_zero", "le", "select"]
