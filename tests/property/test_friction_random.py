@@ -15,7 +15,7 @@ from grmtool.dynamics.fast import HAVE_NUMBA
 
 from .conftest import budget
 from .strategies import STATS, frictional_mechanisms, motions
-from .test_random_mechanisms import (FLOOR, REL, _extra_load, differences, outputs,
+from .test_random_mechanisms import (FLOOR, REL, _extra_load, differences, mismatch, outputs,
                                      workdir, write)  # noqa: F401 (workdir: a fixture)
 
 
@@ -60,8 +60,11 @@ def check_losses(ref, sim) -> None:
     if fr.reducer_loss is not None:
         assert fr.reducer_loss.min() >= -1e-12 * scale
     assert np.abs(ref.power_residual).max() <= 1e-9 * scale
-    peak = max(np.abs(sim.friction.power_loss).max(), FLOOR)
-    assert np.abs(fr.power_loss - sim.friction.power_loss).max() <= REL * peak
+    # the total loss power by the rule of every other column (REL of its peak, at least
+    # FLOOR): it had a floor of REL * FLOOR = 1e-18 W, below the round-off of a
+    # near-static example where both methods give zero (1.2e-17 W in one CI run)
+    ratio, _ = mismatch(fr.power_loss, sim.friction.power_loss, REL)
+    assert ratio <= 1.0, ratio
 
 
 @budget(15)
