@@ -5,7 +5,7 @@ run in this process on one thread, each stage timed where it runs (process CPU t
 wall time):
 
 - ``read``: the next chunk of the trajectory file;
-- ``kernel``: the generated kernel (:func:`grmtool.engine.run_compiled_threads`);
+- ``kernel``: the generated kernel (:func:`grmtool.analysis.engine.run_compiled_threads`);
 - ``angles+power``: the rest of :func:`grmtool.analysis.inverse_dynamics` (joint angles
   and rates ``G θ``, motor power, the Results);
 - ``peaks``: the summary's peaks, times and RMS (:meth:`grmtool.output.sink._Peaks.add_specs`);
@@ -70,6 +70,7 @@ def main() -> None:
     args = ap.parse_args()
 
     import grmtool.analysis as an
+    import grmtool.analysis.solve as solve
     import grmtool.dynamics.parallel as par
     from grmtool import load_mechanism
     from grmtool.output.sink import SPECTRA_QUEUE, AnalysisSink, TableOptions, _Peaks
@@ -78,7 +79,7 @@ def main() -> None:
 
     par.set_threads(1)
     clock = Clock()
-    par.run_compiled_threads = clock.wrap("kernel", par.run_compiled_threads)
+    solve.run_compiled_threads = clock.wrap("kernel", solve.run_compiled_threads)
     _Peaks.add_specs = clock.wrap("peaks", _Peaks.add_specs)
     SpectraCollector.add = clock.wrap("spectra", SpectraCollector.add)
     AnalysisSink.add = clock.wrap("sink rest", AnalysisSink.add)

@@ -164,7 +164,8 @@ def thread_table(mech, ID, q, qd, qdd, pin, tree, Q, V, A, TAU, N, counts, repea
     """grmtool's full loads (generated kernel, threads over samples, grmtool.dynamics.parallel,
     new outputs), the same kernel in threads into reused outputs (as Pinocchio's tau) and
     Pinocchio's rneaInParallel at the same thread counts, interleaved rounds."""
-    from grmtool.dynamics.parallel import BufferRing, run_compiled_threads, set_threads
+    from grmtool.dynamics.parallel import BufferRing, set_threads
+    from grmtool.analysis.engine import run_compiled_threads
     pools = {k: pin.ModelPool(tree.model, k) for k in counts}
     ring = BufferRing(1)
 

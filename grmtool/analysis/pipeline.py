@@ -68,6 +68,29 @@ def small_pages():
         _set_madvise_hugepage(before)
 
 
+@contextmanager
+def arrow_system_pool():
+    """pyarrow's allocations from the C library's malloc while a run streams its chunks:
+    pyarrow's default pool (mimalloc or jemalloc) hands the memory of each decoded
+    Parquet batch back to the system at once, and each new batch then faults its pages
+    in anew, which is slow on a virtual machine: 10⁷ samples of paper-3dof read
+    with 6.4 s of system time against 0.8 s from the system pool, and 0.55 against 0.23 s
+    of CPU per 10⁶ samples for the reading (docs/performance.md). Memory only: no number
+    changes. Process wide; the pool before is restored after the run (a buffer is always
+    freed to the pool it came from). Without pyarrow: nothing to do."""
+    try:
+        import pyarrow as pa
+    except ImportError:
+        yield
+        return
+    before = pa.default_memory_pool()
+    pa.set_memory_pool(pa.system_memory_pool())
+    try:
+        yield
+    finally:
+        pa.set_memory_pool(before)
+
+
 # ------------------------------------------------------------------ sources
 def array_chunks(traj: Trajectory, chunk: int = CHUNK_SAMPLES) -> Iterator[Trajectory]:
     """The chunks of a trajectory in memory: views of at most ``chunk`` samples."""
@@ -158,7 +181,7 @@ def drive(mech: Mechanism, chunks: Iterable[Trajectory], sinks: Sequence, *,
     ``overlap``: read the next chunk in a background thread while this one is analysed
     (when there are threads to spare).
     """
-    with small_pages():
+    with small_pages(), arrow_system_pool():
         return _drive(mech, chunks, sinks, method=method, engine=engine,
                       expected_samples=expected_samples, progress=progress, warm=warm,
                       profile=profile, verify=verify, overlap=overlap)

@@ -350,6 +350,36 @@ def test_small_pages_only_while_a_run_streams(mech):
     assert seen and not any(seen)
 
 
+def test_arrow_system_pool_only_while_a_run_streams(tmp_path, mech):
+    """drive() reads a Parquet file with pyarrow's system pool (arrow_system_pool) and
+    restores the caller's pool after it, also when a run fails."""
+    pa = pytest.importorskip("pyarrow")
+    from grmtool.analysis.pipeline import arrow_system_pool, file_chunks
+    import pyarrow.parquet as pq
+    tr = _cycle()
+    cols = {"t": tr.t}
+    for j, name in enumerate(mech.primary_joint_names):
+        cols[name], cols[name + "_d"], cols[name + "_dd"] = (tr.theta[:, j], tr.theta_d[:, j],
+                                                             tr.theta_dd[:, j])
+    path = tmp_path / "traj.parquet"
+    pq.write_table(pa.table(cols), path)
+    seen = []
+
+    class Probe:
+        holds_chunks = 0
+
+        def add(self, r):
+            seen.append(pa.default_memory_pool().backend_name)
+    caller = pa.default_memory_pool()
+    drive(mech, file_chunks(mech, path), [Probe()])
+    assert seen and set(seen) == {pa.system_memory_pool().backend_name}
+    assert pa.default_memory_pool().backend_name == caller.backend_name
+    with pytest.raises(RuntimeError):
+        with arrow_system_pool():
+            raise RuntimeError("a failed run")
+    assert pa.default_memory_pool().backend_name == caller.backend_name
+
+
 def test_kernel_input_hands_a_chunk_over_without_a_copy(tmp_path, mech):
     """A chunk's read-only arrays reach the compiled kernel as writable views of the same
     memory (no per-chunk copy in the kernel's input check); memory that is itself
