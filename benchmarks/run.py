@@ -163,7 +163,10 @@ def main() -> None:
 def thread_table(mech, ID, q, qd, qdd, pin, tree, Q, V, A, TAU, N, counts, repeat) -> None:
     """grmtool's full loads (generated kernel, threads over samples, grmtool.dynamics.parallel,
     new outputs), the same kernel in threads into reused outputs (as Pinocchio's tau) and
-    Pinocchio's rneaInParallel at the same thread counts, interleaved rounds."""
+    Pinocchio's rneaInParallel at the same thread counts. The calls into existing memory
+    (reused outputs, Pinocchio's tau) run in interleaved rounds; the calls into new
+    arrays back to back, as in the first table (memory freed and left idle for a second
+    or two is handed back to this virtual machine's host and faults in ~40x slower)."""
     from grmtool.dynamics.parallel import BufferRing, set_threads
     from grmtool.analysis.engine import run_compiled_threads
     pools = {k: pin.ModelPool(tree.model, k) for k in counts}
@@ -174,20 +177,22 @@ def thread_table(mech, ID, q, qd, qdd, pin, tree, Q, V, A, TAU, N, counts, repea
         ID(mech, q, qd, qdd, engine="generated")
     fns = {}
     for k in counts:
-        fns[f"grmtool {k}"] = (lambda k=k: grm(k))
         fns[f"reused {k}"] = (lambda k=k: run_compiled_threads(
             mech, q, qd, qdd, engine="generated", n_threads=k, buffers=ring))
         fns[f"pin {k}"] = (lambda k=k: pin.rneaInParallel(k, pools[k], Q, V, A, TAU))
-    t = best_of(fns, repeat)
+    t = best_of(fns, repeat)            # into existing memory: interleaved rounds
+    for k in counts:                    # new output arrays: back to back (see new_memory)
+        t[f"grmtool {k}"] = best(lambda k=k: grm(k), repeat)
     set_threads(1)
     print(f"threads (os.sched_getaffinity: {len(os.sched_getaffinity(0))} cores;"
           f" load average {os.getloadavg()[0]:.1f}):")
     print("| threads | grmtool full loads [samples/s] | into reused outputs [samples/s]"
-          " | rneaInParallel [samples/s] | full loads / rneaInParallel |")
-    print("|---:|---:|---:|---:|---:|")
+          " | rneaInParallel [samples/s] | full loads / rneaInParallel"
+          " | reused outputs / rneaInParallel |")
+    print("|---:|---:|---:|---:|---:|---:|")
     for k in counts:
         g, r, p = N / t[f"grmtool {k}"], N / t[f"reused {k}"], N / t[f"pin {k}"]
-        print(f"| {k} | {g:,.0f} | {r:,.0f} | {p:,.0f} | {g / p:.2f}x |")
+        print(f"| {k} | {g:,.0f} | {r:,.0f} | {p:,.0f} | {g / p:.2f}x | {r / p:.2f}x |")
     k0, k1 = counts[0], counts[-1]
     print(f"speed-up {k0} -> {k1} threads: grmtool {t[f'grmtool {k0}'] / t[f'grmtool {k1}']:.2f}x"
           f" (target 1.8x), into reused outputs {t[f'reused {k0}'] / t[f'reused {k1}']:.2f}x,"
