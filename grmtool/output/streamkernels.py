@@ -30,64 +30,95 @@ def _deposit(flat, wt, wq, mag, spd, x1, x2, exps, out):
         for e in range(exps.shape[0]):
             out[6 + e, b] += q * m ** exps[e]
 
-@njit(cache=True, nogil=True)
-def _leaf(y, lo, n, buf, acc):
-    # a block of numpy's pairwise sum (n <= 128); each square is stored before it
-    # is summed (never fused into a multiply-add). On the way (the block is in cache):
-    # the running largest |value| in 8 lanes acc[0:8] (NaN never taken), acc[8] > 0 when
-    # a value is NaN
-    for j in range(n):
-        buf[j] = y[lo + j] * y[lo + j]
-    stop8 = n - (n % 8)
-    nan = 0.0
-    for j in range(0, stop8, 8):
-        for lane in range(8):
-            v = abs(y[lo + j + lane])
-            acc[lane] = v if v > acc[lane] else acc[lane]
-            nan += 0.0 if v == v else 1.0
-    for j in range(stop8, n):
-        v = abs(y[lo + j])
-        acc[0] = v if v > acc[0] else acc[0]
-        nan += 0.0 if v == v else 1.0
-    acc[8] += nan
+@njit(cache=True, nogil=True, error_model="numpy")
+def _leaf(y, x, z, hyp, port, lo, n):
+    """(Σ y² of a block of numpy's pairwise sum (n <= 128), the block's largest |y|, NaN
+    never taken, -1 when none). ``hyp``: y[lo:lo + n] = hypot(x, z) is written first (the
+    block is then in cache for the sum). Each square is rounded before it is added (no
+    multiply-add: numba contracts none without fastmath), as numpy's np.square then
+    np.add.reduce; the 8 running maxima are local (registers), not an array."""
+    if hyp:
+        if port:
+            _hypot_range(x, z, y, lo, n)
+        else:
+            for i in range(lo, lo + n):
+                y[i] = math.hypot(x[i], z[i])
+    ys = y[lo:lo + n]
     if n < 8:
         res = 0.0
+        mx = -1.0
         for i in range(n):
-            res += buf[i]
-        return res
-    r0, r1, r2, r3 = buf[0], buf[1], buf[2], buf[3]
-    r4, r5, r6, r7 = buf[4], buf[5], buf[6], buf[7]
-    i = 8
-    stop = n - (n % 8)
-    while i < stop:
-        r0 += buf[i]
-        r1 += buf[i + 1]
-        r2 += buf[i + 2]
-        r3 += buf[i + 3]
-        r4 += buf[i + 4]
-        r5 += buf[i + 5]
-        r6 += buf[i + 6]
-        r7 += buf[i + 7]
-        i += 8
+            v = ys[i]
+            res += v * v
+            a = abs(v)
+            mx = a if a > mx else mx
+        return res, mx
+    v0, v1, v2, v3 = ys[0], ys[1], ys[2], ys[3]
+    v4, v5, v6, v7 = ys[4], ys[5], ys[6], ys[7]
+    r0, r1, r2, r3 = v0 * v0, v1 * v1, v2 * v2, v3 * v3
+    r4, r5, r6, r7 = v4 * v4, v5 * v5, v6 * v6, v7 * v7
+    m0, m1, m2, m3 = abs(v0), abs(v1), abs(v2), abs(v3)
+    m4, m5, m6, m7 = abs(v4), abs(v5), abs(v6), abs(v7)
+    # NaN lanes (a NaN start is never kept: a comparison with NaN is false)
+    m0 = m0 if m0 == m0 else -1.0
+    m1 = m1 if m1 == m1 else -1.0
+    m2 = m2 if m2 == m2 else -1.0
+    m3 = m3 if m3 == m3 else -1.0
+    m4 = m4 if m4 == m4 else -1.0
+    m5 = m5 if m5 == m5 else -1.0
+    m6 = m6 if m6 == m6 else -1.0
+    m7 = m7 if m7 == m7 else -1.0
+    nb = n // 8
+    for blk in range(1, nb):
+        i = 8 * blk
+        v0, v1, v2, v3 = ys[i], ys[i + 1], ys[i + 2], ys[i + 3]
+        v4, v5, v6, v7 = ys[i + 4], ys[i + 5], ys[i + 6], ys[i + 7]
+        r0 += v0 * v0
+        r1 += v1 * v1
+        r2 += v2 * v2
+        r3 += v3 * v3
+        r4 += v4 * v4
+        r5 += v5 * v5
+        r6 += v6 * v6
+        r7 += v7 * v7
+        a0, a1, a2, a3 = abs(v0), abs(v1), abs(v2), abs(v3)
+        a4, a5, a6, a7 = abs(v4), abs(v5), abs(v6), abs(v7)
+        m0 = a0 if a0 > m0 else m0
+        m1 = a1 if a1 > m1 else m1
+        m2 = a2 if a2 > m2 else m2
+        m3 = a3 if a3 > m3 else m3
+        m4 = a4 if a4 > m4 else m4
+        m5 = a5 if a5 > m5 else m5
+        m6 = a6 if a6 > m6 else m6
+        m7 = a7 if a7 > m7 else m7
     res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    while i < n:
-        res += buf[i]
-        i += 1
-    return res
+    mx = max(max(max(m0, m1), max(m2, m3)), max(max(m4, m5), max(m6, m7)))
+    for i in range(8 * nb, n):
+        v = ys[i]
+        res += v * v
+        a = abs(v)
+        mx = a if a > mx else mx
+    return res, mx
 
 @njit(cache=True, nogil=True)
-def _pairwise(y, n, buf, st, acc):
-    # numpy's pairwise_sum (loops_utils.h.src) of y²: halves rounded down to a
-    # multiple of 8 until a block of <= 128, without recursion (st: (3, 128) int64
-    # stack of lo, n, state; the partial sums go on ``vals``)
-    vals = np.empty(128)
+def _pairwise(y, x, z, hyp, port, n, st, vals, block_lo, block_max):
+    """numpy's pairwise_sum (loops_utils.h.src) of y²: halves rounded down to a
+    multiple of 8 until a block of <= 128, without recursion (st: (3, 128) int64 stack of
+    lo, n, state; the partial sums go on ``vals``). The blocks come in the order of
+    their samples; each one's start and largest |y| go to ``block_lo``, ``block_max``
+    (n // 64 + 2 entries); returns (Σ y², number of blocks)."""
     sp = 0
     vp = 0
+    nb = 0
     st[0, 0], st[1, 0], st[2, 0] = 0, n, 0
     while sp >= 0:
         lo, m = st[0, sp], st[1, sp]
         if m <= 128:
-            vals[vp] = _leaf(y, lo, m, buf, acc)
+            s, mx = _leaf(y, x, z, hyp, port, lo, m)
+            vals[vp] = s
+            block_lo[nb] = lo
+            block_max[nb] = mx
+            nb += 1
             vp += 1
             sp -= 1
             continue
@@ -106,7 +137,7 @@ def _pairwise(y, n, buf, st, acc):
             vals[vp - 2] = vals[vp - 2] + vals[vp - 1]
             vp -= 1
             sp -= 1
-    return vals[0]
+    return vals[0], nb
 
 # ---------------------------------------------------------------- hypot
 # glibc's hypot (sysdeps/ieee754/dbl-64/e_hypot.c, glibc >= 2.35, the build without FMA):
@@ -122,14 +153,17 @@ _EPS = 2.0 ** -54
 
 
 @njit(cache=True, nogil=True, error_model="numpy")
-def _hypot_row(x, z, h):
-    """h[i] = hypot(x[i], z[i]) for every i, as the C library's (see above). (IEEE
-    division: 0/0 is NaN in a lane whose value is not taken.)"""
-    n = x.shape[0]
+def _hypot_range(x, z, h, lo, n):
+    """h[i] = hypot(x[i], z[i]) for lo <= i < lo + n, as the C library's (see above).
+    (IEEE division: 0/0 is NaN in a lane whose value is not taken.) On views from 0 with
+    branch-free lanes, so that the loop is vectorised."""
+    xs = x[lo:lo + n]
+    zs = z[lo:lo + n]
+    hs = h[lo:lo + n]
     rare = 0
     for i in range(n):
-        a = abs(x[i])
-        b = abs(z[i])
+        a = abs(xs[i])
+        b = abs(zs[i])
         lt = a < b
         ax = b if lt else a
         ay = a if lt else b
@@ -144,62 +178,64 @@ def _hypot_row(x, z, h):
         t1 = t1a if c else t1b
         t2 = t2a if c else t2b
         r = hh - (t1 + t2) / (2.0 * hh)
-        common = ax <= _LARGE and ay >= _TINY
-        plain = (common and ay <= ax * _EPS) or (ax <= _LARGE and ay < _TINY and ax >= ay / _EPS)
-        h[i] = (ax + ay) if plain else r
-        rare += 0 if (common or plain) else 1
+        common = (ax <= _LARGE) & (ay >= _TINY)
+        plain = (common & (ay <= ax * _EPS)) | ((ax <= _LARGE) & (ay < _TINY) & (ax >= ay / _EPS))
+        hs[i] = (ax + ay) if plain else r
+        rare += 0 if (common | plain) else 1
     if rare:
         for i in range(n):
-            a = abs(x[i])
-            b = abs(z[i])
+            a = abs(xs[i])
+            b = abs(zs[i])
             ax = b if a < b else a
             ay = a if a < b else b
             common = ax <= _LARGE and ay >= _TINY
             plain = ax <= _LARGE and ay < _TINY and ax >= ay / _EPS
             if not (common or plain):
-                h[i] = math.hypot(x[i], z[i])
+                hs[i] = math.hypot(xs[i], zs[i])
 
 
-@njit(cache=True, nogil=True)
-def _hypot_libm(x, z, h):
-    for i in range(x.shape[0]):
-        h[i] = math.hypot(x[i], z[i])
+@njit(cache=True, nogil=True, error_model="numpy")
+def _hypot_row(x, z, h):
+    """h[i] = hypot(x[i], z[i]) for every i, as the C library's (see above)."""
+    _hypot_range(x, z, h, 0, x.shape[0])
 
 
 @njit(cache=True, nogil=True)
 def _fused(O, tasks, first, last, k_out, peak_out, sumsq_out, bad, H, port):
     N = O.shape[1]
-    buf = np.empty(128)
-    acc = np.empty(9)
+    vals = np.empty(128)
     st = np.empty((3, 128), np.int64)
+    block_lo = np.empty(N // 64 + 2, np.int64)
+    block_max = np.empty(N // 64 + 2)
     for c in range(first, last):
         kind, a, b = tasks[c, 0], tasks[c, 1], tasks[c, 2]
-        if kind == 1:
-            x, z, h = O[a], O[b], H[tasks[c, 3]]
-            if port:
-                _hypot_row(x, z, h)
-            else:
-                _hypot_libm(x, z, h)
-            y = h
+        hyp = kind == 1
+        if hyp:
+            x, z, y = O[a], O[b], H[tasks[c, 3]]
         else:
-            y = O[a]
-        # Σ y² in numpy's pairwise order, and on the way the largest |y| (NaN aside) and
-        # whether a value is NaN; then the first index of that largest |y| (as the first
-        # strictly greater value of a running scan: numpy's argmax of |y|)
-        acc[:] = -1.0
-        acc[8] = 0.0
-        sumsq_out[c] = _pairwise(y, N, buf, st, acc)
+            x, z, y = O[a], O[a], O[a]
+        # Σ y² in numpy's pairwise order (the hypot written block by block on the way),
+        # each block's largest |y| (NaN aside); then the first index of the largest |y|
+        # (numpy's argmax of |y|): in the first block that holds it, the first sample
+        # equal to it. A NaN makes the sum of squares NaN (squares are >= 0: no other
+        # way to a NaN): the caller then takes the numpy path for that task.
+        s, nb = _pairwise(y, x, z, hyp, port, N, st, vals, block_lo, block_max)
+        sumsq_out[c] = s
         best = -1.0
-        for lane in range(8):
-            best = acc[lane] if acc[lane] > best else best
+        for j in range(nb):
+            best = block_max[j] if block_max[j] > best else best
         k = 0
-        for i in range(N):
-            if abs(y[i]) == best:
-                k = i
+        for j in range(nb):
+            if block_max[j] == best:
+                lo = block_lo[j]
+                for i in range(lo, N):
+                    if abs(y[i]) == best:
+                        k = i
+                        break
                 break
         k_out[c] = k
         peak_out[c] = best
-        bad[c] = acc[8] > 0.0
+        bad[c] = s != s
 
 
 # ------------------------------------------------------------- load duration distribution
