@@ -172,32 +172,56 @@ class _Ldd:
         if n == 0:
             return
         j1, c1, j2, c2 = int(combo[0]), float(combo[1]), int(combo[2]), float(combo[3])
-        top_l, top_s = _ldd_top(load, QD, j1, c1, j2, c2)
-        if not (math.isfinite(top_l) and math.isfinite(top_s)):
-            # NaN or infinite values: the numpy path, whatever it does with them
-            def column(X):
-                return X[:, j1] * c1 if j2 < 0 else X[:, j1] * c1 + X[:, j2] * c2
-            self.add(t, load, column(QD), column(Q), x1, x2)
-            return
-        self._grow(float(top_l), float(top_s))
+
+        def column(X):
+            return X[:, j1] * c1 if j2 < 0 else X[:, j1] * c1 + X[:, j2] * c2
+        if self.data is None:
+            # the first chunk: its largest values set the bins before the pass
+            top_l, top_s = _ldd_top(load, QD, j1, c1, j2, c2)
+            if not (math.isfinite(top_l) and math.isfinite(top_s)):
+                self.add(t, load, column(QD), column(Q), x1, x2)
+                return
+            self._grow(float(top_l), float(top_s))
         p = self._prev
         dt0 = dq0 = 0.0
         if p is not None:
             a0 = float(Q[0, j1]) * c1 if j2 < 0 else float(Q[0, j1]) * c1 + float(Q[0, j2]) * c2
             dt0 = 0.5 * (t[0] - p["t"])
             dq0 = 0.5 * abs(a0 - p["q"]) / TWO_PI
+        names = self._names()
+        exps = np.array(list(self.exponents.values()), dtype=np.float64)
+        last = np.empty(8)
+        top = np.empty(2)
+        has_x = x1 is not None
+
+        def run():
+            # the chunk's bin sums on the bins as they are (the pass also finds the
+            # chunk's largest values: whether the bins held them)
+            out = np.zeros((len(names), self.flanks * LOAD_BINS * SPEED_BINS))
+            _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1 if has_x else t,
+                       x2 if has_x else t, has_x, self.flanks, float(self.load.h),
+                       float(self.speed.h), LOAD_BINS, SPEED_BINS, exps, _power_limit(exps),
+                       p is not None, float(dt0), float(dq0), out, last, top)
+            return out
+        out = run()
+        top_l, top_s = float(top[0]), float(top[1])
+        if not (math.isfinite(top_l) and math.isfinite(top_s)
+                and np.isfinite(out[2:4]).all()):
+            # NaN or infinite values (a NaN is never the largest value, but its bin's
+            # load*time or speed*time sum is NaN; or sums that overflow): the numpy
+            # path, whatever it does with them
+            self.add(t, load, column(QD), column(Q), x1, x2)
+            return
+        if (top_l >= self.load.h * self.load.count
+                or top_s >= self.speed.h * self.speed.count):
+            # a value beyond the last bin: the bins widen (as _grow from the chunk's
+            # largest values before the pass) and the pass runs again on them
+            self._grow(top_l, top_s)
+            out = run()
+        if p is not None:
             self._deposit(np.array([p["fl"]]), np.array([p["il"]]), np.array([p["is"]]),
                           np.array([dt0]), np.array([dq0]), np.array([p["mag"]]),
                           np.array([p["spd"]]), np.array([p["x1"]]), np.array([p["x2"]]))
-        names = self._names()
-        exps = np.array(list(self.exponents.values()), dtype=np.float64)
-        out = np.zeros((len(names), self.flanks * LOAD_BINS * SPEED_BINS))
-        last = np.empty(8)
-        has_x = x1 is not None
-        _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1 if has_x else t, x2 if has_x else t,
-                   has_x, self.flanks, float(self.load.h), float(self.speed.h), LOAD_BINS,
-                   SPEED_BINS, exps, _power_limit(exps), p is not None, float(dt0),
-                   float(dq0), out, last)
         for row, key in enumerate(names):
             self.data[key] += out[row].reshape(self.data[key].shape)
         self._prev = {"t": float(t[-1]), "q": float(last[7]), "fl": int(last[0]),

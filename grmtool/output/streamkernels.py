@@ -262,14 +262,8 @@ def _ldd_top(load, QD, j1, c1, j2, c2):
     for i in range(load.shape[0]):
         m = abs(load[i])
         s = abs(_combined(QD, i, j1, c1, j2, c2))
-        if m > top_l:
-            top_l = m
-        elif m != m:
-            nan = True
-        if s > top_s:
-            top_s = s
-        elif s != s:
-            nan = True
+        top_l = m if m > top_l else top_l
+        top_s = s if s > top_s else top_s
     if nan:
         return math.nan, math.nan
     return top_l, top_s * RPM
@@ -277,7 +271,7 @@ def _ldd_top(load, QD, j1, c1, j2, c2):
 
 @njit(cache=True, nogil=True)
 def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl, ns,
-               exps, mlim, has_prev, wt0, wq0, out, last):
+               exps, mlim, has_prev, wt0, wq0, out, last, top):
     """One chunk of :meth:`grmtool.output.ldd._Ldd.add` in one pass: bins, flanks, the
     trapezoidal time and revolution weights and the bin sums, each value computed by the
     same operations in the same order as the numpy path (so the same bits). ``wt0``,
@@ -286,7 +280,12 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
     A sample with no rotation (weight 0) and a load whose powers cannot overflow
     (<= ``mlim``) adds exactly +0 to the power sums: the powers are skipped for it.
     ``last``: the last sample's flank, load bin, speed bin, |load|, |speed| rpm, |x1|,
-    |x2|, angle."""
+    |x2|, angle. ``top``: the chunk's largest |load| and |speed| rpm (as :func:`_ldd_top`,
+    NaN never taken): the caller checks that the bins held every sample (else it widens
+    them and runs the pass again). A NaN or infinite load or speed makes its bin's
+    ``load*time`` or ``speed*time`` sum NaN or infinite (0 * inf is NaN), which the caller
+    checks. A value beyond the last bin (or NaN) is counted in the last bin, so that no
+    index leaves ``out``."""
     n = t.shape[0]
     ne = exps.shape[0]
     ht_prev = 0.0
@@ -294,12 +293,19 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
     a_here = _combined(Q, 0, j1, c1, j2, c2)
     cur = -1
     r0 = r1 = r2 = r3 = r4 = r5 = p0 = p1 = 0.0
+    top_l = 0.0
+    top_s = 0.0
     for i in range(n):
         f = load[i]
         m = abs(f)
         s = abs(_combined(QD, i, j1, c1, j2, c2)) * RPM
-        il = min(np.int64(m / hl), nl - 1)
-        is_ = min(np.int64(s / hs), ns - 1)
+        top_l = m if m > top_l else top_l
+        top_s = s if s > top_s else top_s
+        # min(int(m / h), count - 1) for a finite m / h, without converting NaN or inf
+        ql = m / hl
+        qs = s / hs
+        il = np.int64(ql) if ql < nl else nl - 1
+        is_ = np.int64(qs) if qs < ns else ns - 1
         fl = 0
         if flanks == 3:
             if f > 0:
@@ -381,3 +387,5 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
             out[6, cur] = p0
         if ne > 1:
             out[7, cur] = p1
+    top[0] = top_l
+    top[1] = top_s
