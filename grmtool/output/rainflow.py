@@ -54,6 +54,12 @@ class Rainflow:
                 st.pop()
                 st.append(last)
 
+    #: chunks this long or longer take the compiled passes
+    #: (:func:`grmtool.output.streamkernels._turning_points`, ``_rainflow_push``: the
+    #: same comparisons and the same arithmetic, so the same cycles); shorter ones numpy
+    #: and Python, so that a short run imports no numba
+    COMPILED_MIN_SAMPLES = 50_000
+
     def add(self, x: np.ndarray) -> None:
         """The next samples of the signal."""
         x = np.asarray(x, dtype=float)
@@ -61,6 +67,10 @@ class Rainflow:
             return
         head = [v for v in (self.last, self.pending) if v is not None]
         y = np.concatenate([np.array(head, dtype=float), x])
+        from .streamstats import HAVE_NUMBA
+        if HAVE_NUMBA and x.size >= self.COMPILED_MIN_SAMPLES:
+            self._add_compiled(y)
+            return
         tp = y[turning_points(y)]
         # tp[0] is self.last (already pushed) but on the first chunk; the final turning
         # point is provisional: the next chunk may extend it
@@ -68,6 +78,26 @@ class Rainflow:
             self._push(float(tp[0]))
         for v in tp[1:-1]:
             self._push(float(v))
+        if tp.size >= 2:
+            self.last, self.pending = float(tp[-2]), float(tp[-1])
+        else:
+            self.last, self.pending = float(tp[0]), None
+
+    def _add_compiled(self, y: np.ndarray) -> None:
+        """:meth:`add` of the signal with its head ``y`` by the compiled passes."""
+        from .streamkernels import _rainflow_push, _turning_points
+        idx = np.empty(y.size, np.int64)
+        tp = y[idx[:_turning_points(y, idx)]]
+        # as add: tp[0] is self.last (already pushed) but on the first chunk; the final
+        # turning point is provisional
+        push = tp[1:-1] if self.last is not None else np.concatenate([tp[:1], tp[1:-1]])
+        sp0 = len(self.stack)
+        stack = np.empty(sp0 + push.size)
+        stack[:sp0] = self.stack
+        cycles = np.empty((sp0 + push.size, 3))
+        sp, nc = _rainflow_push(push, stack, sp0, cycles, 0)
+        self.stack = stack[:sp].tolist()
+        self.cycles.extend(map(tuple, cycles[:nc].tolist()))
         if tp.size >= 2:
             self.last, self.pending = float(tp[-2]), float(tp[-1])
         else:

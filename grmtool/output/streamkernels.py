@@ -389,3 +389,64 @@ def _ldd_chunk(t, load, QD, Q, j1, c1, j2, c2, x1, x2, has_x, flanks, hl, hs, nl
             out[7, cur] = p1
     top[0] = top_l
     top[1] = top_s
+
+
+# ------------------------------------------------------------------------------ rainflow
+@njit(cache=True, nogil=True)
+def _turning_points(y, out):
+    """:func:`grmtool.output.rainflow.turning_points` of ``y`` in one pass: the indices go
+    to ``out`` (len(y) entries), their number is returned. The same comparisons as the
+    numpy version (a new distinct value where ``y[i] != y[i-1]``; a turn where the sign of
+    the step, ``(next - this) > 0``, changes)."""
+    n = y.shape[0]
+    if n == 0:
+        return 0
+    out[0] = 0
+    cnt = 1
+    m = 1                 # distinct values so far
+    last = 0              # the index of the last distinct value
+    dprev = False
+    for i in range(1, n):
+        if y[i] != y[i - 1]:
+            d = (y[i] - y[last]) > 0
+            if m >= 2 and d != dprev:
+                out[cnt] = last
+                cnt += 1
+            dprev = d
+            last = i
+            m += 1
+    if m >= 2:
+        out[cnt] = last
+        cnt += 1
+    return cnt
+
+
+@njit(cache=True, nogil=True)
+def _rainflow_push(values, stack, sp, cycles, nc):
+    """:meth:`grmtool.output.rainflow.Rainflow._push` of each of ``values`` in turn, on
+    ``stack[:sp]`` (room for sp + len(values)); the cycles (range, mean, count) go to
+    ``cycles[nc:]`` (room for len(values) more). Returns (sp, nc)."""
+    for v in values:
+        stack[sp] = v
+        sp += 1
+        while sp >= 3:
+            x = abs(stack[sp - 1] - stack[sp - 2])
+            y = abs(stack[sp - 2] - stack[sp - 3])
+            if x < y:
+                break
+            if sp == 3:                      # Y contains the starting point
+                cycles[nc, 0] = y
+                cycles[nc, 1] = 0.5 * (stack[0] + stack[1])
+                cycles[nc, 2] = 0.5
+                nc += 1
+                stack[0] = stack[1]
+                stack[1] = stack[2]
+                sp = 2
+            else:
+                cycles[nc, 0] = y
+                cycles[nc, 1] = 0.5 * (stack[sp - 2] + stack[sp - 3])
+                cycles[nc, 2] = 1.0
+                nc += 1
+                stack[sp - 3] = stack[sp - 1]
+                sp -= 2
+    return sp, nc

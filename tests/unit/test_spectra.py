@@ -51,6 +51,39 @@ def test_turning_points():
     assert turning_points(x).tolist() == [0, 3, 4, 7]
 
 
+@pytest.mark.slow                     # compiles the reductions (numba)
+def test_compiled_rainflow_is_the_python_ones(monkeypatch):
+    """Rainflow.add by the compiled passes (chunks of COMPILED_MIN_SAMPLES or more) gives
+    the turning points of turning_points and the cycles, stack and provisional points of
+    the Python passes, exactly: plateaus, ties, NaN, short and constant signals, chunk
+    joins."""
+    pytest.importorskip("numba")
+    from grmtool.output.streamkernels import _turning_points
+    rng = np.random.default_rng(9)
+    walk = np.round(np.cumsum(rng.normal(size=30_000)), 1)      # with plateaus
+    nan = walk.copy()
+    nan[[5, 6, 700, 29_999]] = np.nan
+    cases = [walk, nan, np.zeros(50), np.array([1.0]), np.array([]), np.array([2.0, 1.0]),
+             np.array([0, 1, 1, 2, 1, 1, 1, 3, 3], float), -np.abs(walk),
+             np.repeat(rng.normal(size=300), 7)]
+    for x in cases:
+        idx = np.empty(x.size, np.int64)
+        assert idx[:_turning_points(x, idx)].tolist() == turning_points(x).tolist()
+    for x in (walk, nan, np.repeat(rng.normal(size=3000), 7)):
+        for cuts in ([1], [2, 3, 4, 5], list(range(100, x.size, 997)), [x.size - 1]):
+            got = {}
+            for limit in (1, 10**9):
+                monkeypatch.setattr(Rainflow, "COMPILED_MIN_SAMPLES", limit)
+                rf = Rainflow()
+                for part in np.split(x, cuts):
+                    rf.add(part)
+                state = (list(rf.stack), rf.last, rf.pending)
+                got[limit] = (state, rf.finish())
+            a, b = got[1], got[10**9]
+            assert str(a) == str(b)            # NaN compares as text
+            assert a[1] and len(a[1]) == len(b[1])
+
+
 def test_ldd_streamed_weights_are_the_reports():
     rng = np.random.default_rng(2)
     N = 5000
