@@ -18,6 +18,12 @@ wall time):
 The chunks while the buffer ring is filled (their outputs first touch new memory) are
 timed apart (``first chunks``), the others give the per-10⁶ figures.
 
+``CPU`` is the process's CPU time while the stage runs, ``own CPU`` that of the thread
+that runs it: the difference is other threads' work meanwhile, e.g. OpenBLAS's worker
+threads, which spin for a while after each multithreaded BLAS call (the joint angles
+``G θ`` of each chunk) and so are billed to the stages after it (peaks, spectra) unless
+``OPENBLAS_NUM_THREADS=1``.
+
     python benchmarks/reductions.py TRAJ.parquet [--mechanism mechanisms/paper-3dof.yaml]
 
 Make the trajectory with, e.g. (1 000 001 samples):
@@ -41,25 +47,29 @@ class Clock:
 
     def __init__(self):
         self.cpu = dict.fromkeys(STAGES, 0.0)
+        self.own = dict.fromkeys(STAGES, 0.0)
         self.wall = dict.fromkeys(STAGES, 0.0)
         self.on = False
         self.stack: list[list[float]] = []
 
     def wrap(self, stage, fn):
         def timed(*a, **k):
-            c, w = time.process_time(), time.perf_counter()
-            self.stack.append([0.0, 0.0])
+            c, o, w = time.process_time(), time.thread_time(), time.perf_counter()
+            self.stack.append([0.0, 0.0, 0.0])
             try:
                 return fn(*a, **k)
             finally:
-                inner_c, inner_w = self.stack.pop()
-                dc, dw = time.process_time() - c, time.perf_counter() - w
+                inner_c, inner_o, inner_w = self.stack.pop()
+                dc, do = time.process_time() - c, time.thread_time() - o
+                dw = time.perf_counter() - w
                 if self.on:
                     self.cpu[stage] += dc - inner_c
+                    self.own[stage] += do - inner_o
                     self.wall[stage] += dw - inner_w
                 if self.stack:
                     self.stack[-1][0] += dc
-                    self.stack[-1][1] += dw
+                    self.stack[-1][1] += do
+                    self.stack[-1][2] += dw
         return timed
 
 
@@ -117,11 +127,15 @@ def main() -> None:
             fin = (time.process_time() - c, time.perf_counter() - w)
     scale = 1e6 / max(counted, 1)
     print(f"{counted} samples in the figures; one thread")
-    print(f"{'stage':>14} {'CPU s/1e6':>10} {'wall s/1e6':>11}")
+    print(f"{'stage':>14} {'CPU s/1e6':>10} {'own CPU':>8} {'wall s/1e6':>11}")
     for s in STAGES:
-        print(f"{s:>14} {clock.cpu[s] * scale:10.3f} {clock.wall[s] * scale:11.3f}")
+        print(f"{s:>14} {clock.cpu[s] * scale:10.3f} {clock.own[s] * scale:8.3f} "
+              f"{clock.wall[s] * scale:11.3f}")
     print(f"{'total':>14} {sum(clock.cpu.values()) * scale:10.3f} "
-          f"{sum(clock.wall.values()) * scale:11.3f}")
+          f"{sum(clock.own.values()) * scale:8.3f} {sum(clock.wall.values()) * scale:11.3f}")
+    import os
+    print(f"OPENBLAS_NUM_THREADS={os.environ.get('OPENBLAS_NUM_THREADS', 'unset')}; "
+          f"load average {os.getloadavg()[0]:.2f}")
     if first:
         print(f"first {warm} chunks (buffers first touched, kernel loaded): "
               f"{first[0]:.3f} s CPU, {first[1]:.3f} s wall")

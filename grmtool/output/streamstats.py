@@ -159,7 +159,9 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
     the same pass one by one; the others numpy's. Both give
     the same numbers to the bit (numpy's pairwise sum, the C library's hypot;
     tests/unit/test_streamstats.py). The hypot columns are returned ({spec index: array};
-    in rows of ``hypot_out``, (number of hypot specs, N), when given and used)."""
+    in rows of ``hypot_out``, (number of hypot specs, N), when given and used). A plain
+    spec of a row that an earlier plain spec has is not passed again (the same numbers:
+    a bearing's axial |fz| and its fz)."""
     C = len(specs)
     k = np.zeros(C, np.int64)
     peak = np.zeros(C)
@@ -173,9 +175,16 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
             base = b
     tasks, fused, rest = [], [], []
     n_h = sum(1 for spec in specs if len(spec) == 2)
+    plain_of_row: dict[int, int] = {}   # a row's first plain spec
+    same: dict[int, int] = {}           # a plain spec of a row already taken: that spec
     for c, spec in enumerate(specs):
         rows = [_row_of(a, base) for a in spec] if base is not None else [-1]
         if min(rows) >= 0:
+            if len(spec) == 1 and rows[0] in plain_of_row:
+                same[c] = plain_of_row[rows[0]]     # (a bearing's axial |fz|: fz's numbers)
+                continue
+            if len(spec) == 1:
+                plain_of_row[rows[0]] = c
             tasks.append((PLAIN if len(spec) == 1 else HYPOT, rows[0], rows[-1], 0))
             fused.append(c)
         else:
@@ -240,6 +249,8 @@ def peaks_of(specs: list, n_threads: int | None = None, hypot_out: np.ndarray | 
         y = np.asarray(y, dtype=np.float64)
         k[c], sumsq[c] = _peak_and_sumsq(y)
         peak[c] = abs(float(y[k[c]]))
+    for c, first in same.items():       # the same column: the same numbers
+        k[c], peak[c], sumsq[c] = k[first], peak[first], sumsq[first]
     return k, peak, sumsq, made
 
 

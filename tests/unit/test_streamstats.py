@@ -26,6 +26,7 @@ def test_fused_peaks_are_numpys_to_the_bit(N, threads):
     O[3] = 0.0                                  # an all-zero column
     O[4, 100] = O[4, 900] = -1e6                # a tie, negative: the first
     specs = [(O[i],) for i in range(8)] + [(O[8], O[9]), (O[10], O[11]), (O[3], O[3])]
+    specs += [(O[4],), (O[8],)]                # a row again; a row of a hypot, plain
     hyp = np.empty((3, N))
     calls = []
     real = ss._fused_kernel
