@@ -69,7 +69,10 @@ class _Axis:
         return k
 
     def index(self, x: np.ndarray) -> np.ndarray:
-        return np.minimum((x / self.h).astype(np.int64), self.count - 1)
+        """min(int(x / h), count - 1); NaN in the last bin too (as the compiled pass),
+        never converted to an index."""
+        q = x / self.h
+        return np.where(q < self.count, q, self.count - 1).astype(np.int64)
 
 
 def _merge(a: np.ndarray, axis: int, times: int) -> np.ndarray:

@@ -84,6 +84,23 @@ def test_compiled_rainflow_is_the_python_ones(monkeypatch):
             assert a[1] and len(a[1]) == len(b[1])
 
 
+def test_ldd_nan_load_lands_in_the_last_bin():
+    """A NaN load (short or long chunk, numpy or compiled path) is binned in the last load
+    bin, its sums NaN there, and no index leaves the bins (it was converted to
+    INT64_MIN)."""
+    N = 60_000
+    t = np.arange(N) * 1e-3
+    angle = np.linspace(0, 30, N)
+    f = 50 * np.sin(np.linspace(0, 20, N))
+    f[123] = np.nan
+    for n in (1000, N):
+        a = _Ldd({"bending": 8.7}, 3)
+        a.add(t[:n], f[:n], np.gradient(angle[:n], t[:n]), angle[:n])
+        bad = np.isnan(a.data["load_time"])
+        assert np.flatnonzero(bad.any(axis=(0, 2))).tolist() == [31]
+        assert np.isfinite(a.data["time"]).all() and a.data["time"].sum() > 0
+
+
 def test_ldd_streamed_weights_are_the_reports():
     rng = np.random.default_rng(2)
     N = 5000
