@@ -13,17 +13,8 @@ Names are imported lazily (PEP 562) so that the command line starts fast.
 """
 from __future__ import annotations
 
-import os
 from importlib import import_module
 from pathlib import Path
-
-# BLAS on one thread unless the user says otherwise (read when numpy is first imported,
-# so only if grmtool comes first): grmtool's matrix products are small per sample, and
-# after each multithreaded one (the joint angles G θ of a chunk) OpenBLAS's worker
-# threads spin for a while, taking CPU from the reductions and kernels that run next
-# (~2 s of CPU in a 10⁷-sample `analyze --summary-only`; docs/performance.md)
-for _blas in ("OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_blas, "1")
 
 __version__ = "0.1.0"
 
