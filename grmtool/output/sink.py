@@ -318,13 +318,19 @@ class AnalysisSink:
             out["warnings"] = list(out.get("warnings", [])) + [
                 out["friction"]["fixed_point"]["warning"]]
         if self.plots:
-            from ..view.plots import analysis_plots
+            from ..view.plots import AnalysisPlots
             thinned = self._thin.result()
-            out["plots"] = analysis_plots(thinned, self.folder)
+            drawing = AnalysisPlots(thinned, self.folder)   # a child may draw some now
+            out["plots"] = drawing.names
             if self._thin.stride > 1:
                 out["plot_stride"] = self._thin.stride
             from ..view.reports import write_analysis_html
-            out["pages"] = [write_analysis_html(thinned, out, self.folder)]
+            try:
+                out["pages"] = [write_analysis_html(thinned, out, self.folder)]
+            except BaseException:
+                drawing.cancel()
+                raise
+            drawing.wait()
         for w in self._writers.values():
             w.close()
         self._writers = {}

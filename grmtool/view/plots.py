@@ -133,6 +133,18 @@ def save(ax, path: Path) -> None:
     _pyplot().close(fig)
 
 
+def _title_y(ax) -> float | None:
+    """1.0 (the top of the axes: where matplotlib puts a title over an x axis with its
+    labels at the bottom) unless the y axis shows an offset or a power of ten at its
+    top, which the title must clear (None: matplotlib places it, measuring every tick
+    label at each draw, a third of a figure's time)."""
+    formatter = ax.yaxis.get_major_formatter()
+    if not hasattr(formatter, "get_offset"):
+        return None
+    formatter.set_locs(ax.yaxis.get_majorticklocs())
+    return None if formatter.get_offset() else 1.0
+
+
 def plot_panels(t: np.ndarray, rows: list[tuple[str, list[tuple[str, np.ndarray]]]],
                 title: str, ncols: int | None = None):
     """A grid of panels over one time axis, each with its own y axis (so that a small
@@ -158,39 +170,156 @@ def plot_panels(t: np.ndarray, rows: list[tuple[str, list[tuple[str, np.ndarray]
             ax.set_ylabel(label, fontsize=8)
             ax.tick_params(labelsize=7)
             ax.grid(True, alpha=0.3)
-            ax.set_title(f"{name}", fontsize=8, loc="left", pad=2)
+            ax.set_title(f"{name}", fontsize=8, loc="left", pad=2, y=_title_y(ax))
             if r == nrows - 1:
                 ax.set_xlabel("t [s]", fontsize=8)
     fig.suptitle(title, fontsize=10)
     return axes[0][0]
 
 
-def analysis_plots(results, folder: Path) -> list[str]:
-    """Motor torques, speeds and powers, gear tangential, radial and axial forces, bearing
-    loads against time, one panel per part (own axes); returns the file names written."""
+def analysis_figures(results) -> list[tuple[str, int, object]]:
+    """The figures of an analysis folder, not drawn yet: [(file name, number of panels,
+    a function that draws it and returns one of its axes)]."""
     t = results.t
-    written = []
-
-    def out(ax, name):
-        save(ax, folder / name)
-        written.append(name)
     m = results.motor_torque.names
-    out(plot_panels(t, [(f"motor {a}", [("torque [N m]", results.motor_torque[a])]) for a in m],
-                    "motor torques (one panel each, own scale)"), "motor_torques.png")
-    out(plot_panels(t, [(f"motor {a}", [("speed [rad/s]", results.motor_speed[a]),
-                                        ("power [W]", results.motor_power[a])]) for a in m],
-                    "motor speeds and powers"), "motor_speed_power.png")
+    figures = [
+        ("motor_torques.png", len(m), lambda: plot_panels(
+            t, [(f"motor {a}", [("torque [N m]", results.motor_torque[a])]) for a in m],
+            "motor torques (one panel each, own scale)")),
+        ("motor_speed_power.png", 2 * len(m), lambda: plot_panels(
+            t, [(f"motor {a}", [("speed [rad/s]", results.motor_speed[a]),
+                                ("power [W]", results.motor_power[a])]) for a in m],
+            "motor speeds and powers"))]
     pairs = results.tangential.names
     if len(pairs):
-        out(plot_panels(t, [(f"gear pair {g}", [("tangential [N]", results.tangential[g])])
-                            for g in pairs],
-                        "gear tangential forces (force of k on j, mesh frame y)"), "gear_forces.png")
-        out(plot_panels(t, [(f"gear pair {g}", [("radial [N]", results.radial[g]),
-                                                ("axial [N]", results.axial[g])]) for g in pairs],
-                        "gear radial (mesh x) and axial (mesh z) forces"), "gear_radial_axial.png")
+        figures += [
+            ("gear_forces.png", len(pairs), lambda: plot_panels(
+                t, [(f"gear pair {g}", [("tangential [N]", results.tangential[g])])
+                    for g in pairs],
+                "gear tangential forces (force of k on j, mesh frame y)")),
+            ("gear_radial_axial.png", 2 * len(pairs), lambda: plot_panels(
+                t, [(f"gear pair {g}", [("radial [N]", results.radial[g]),
+                                        ("axial [N]", results.axial[g])]) for g in pairs],
+                "gear radial (mesh x) and axial (mesh z) forces"))]
     b = results.bearing
-    out(plot_panels(t, [(f"bearing {j}", [("radial [N]", v["radial"]), ("axial [N]", v["axial"]),
-                                          ("tilt [N m]", v["tilt"])]) for j, v in b.items()],
-                    "bearing loads (joint frame; moment about the bearing centre)"),
-        "bearing_loads.png")
-    return written
+    figures.append(("bearing_loads.png", 3 * len(b), lambda: plot_panels(
+        t, [(f"bearing {j}", [("radial [N]", v["radial"]), ("axial [N]", v["axial"]),
+                              ("tilt [N m]", v["tilt"])]) for j, v in b.items()],
+        "bearing loads (joint frame; moment about the bearing centre)")))
+    return figures
+
+
+#: a forked child that draws part of the figures must be done CHILD_PATIENCE times as
+#: long after the parent drew its own part as that took (at least CHILD_MIN_WAIT s), else
+#: it is ended and the parent draws its figures too
+CHILD_PATIENCE = 10.0
+CHILD_MIN_WAIT = 30.0
+
+
+def analysis_plots(results, folder: Path, *, fork: bool = True) -> list[str]:
+    """Motor torques, speeds and powers, gear tangential, radial and axial forces, bearing
+    loads against time, one panel per part (own axes); returns the file names written.
+    ``fork``: see :class:`AnalysisPlots`."""
+    return AnalysisPlots(results, folder, fork=fork).wait()
+
+
+class AnalysisPlots:
+    """The figures of :func:`analysis_plots` being drawn: ``names`` (the files, known at
+    once), :meth:`wait` (drawn and written). Between the two the caller may do other
+    work (the HTML page) while a child draws.
+
+    With ``fork`` (Linux), a forked child process draws about half of the panels (the
+    largest figures) from the start, and this process the rest in :meth:`wait`:
+    matplotlib draws under the GIL, so a second process is the way to a second core.
+    The child only draws with Agg and writes its PNG files; if it cannot be forked,
+    fails or hangs, this process draws its figures too (the same files)."""
+
+    def __init__(self, results, folder: Path, *, fork: bool = True):
+        self.folder = Path(folder)
+        self.figures = analysis_figures(results)
+        self.names = [name for name, _, _ in self.figures]
+        _pyplot()                   # imported once, before a fork: the child has it
+        self.mine, self.theirs = _split_figures(self.figures) if fork else (self.figures, [])
+        self.child = _fork_drawing(self.theirs, self.folder) if self.theirs else None
+        if self.child is None:
+            self.mine, self.theirs = self.figures, []
+
+    def wait(self) -> list[str]:
+        import time
+        tic = time.monotonic()
+        for name, _, draw in self.mine:
+            save(draw(), self.folder / name)
+        if self.child is not None and not _child_done(
+                self.child, max(CHILD_MIN_WAIT, CHILD_PATIENCE * (time.monotonic() - tic))):
+            for name, _, draw in self.theirs:
+                save(draw(), self.folder / name)
+        self.child = None
+        return self.names
+
+    def cancel(self) -> None:
+        """No figures after all (the caller failed): the child, if any, is ended."""
+        if self.child is not None:
+            _child_done(self.child, 0.0)
+            self.child = None
+
+
+def _split_figures(figures):
+    """(this process's figures, the child's): the child gets the largest figures until it
+    holds about half of the panels (nothing when there is one figure, or no fork)."""
+    import os
+    import sys
+    if len(figures) < 2 or not hasattr(os, "fork") or not sys.platform.startswith("linux"):
+        return figures, []
+    total = sum(p for _, p, _ in figures)
+    theirs, held = [], 0
+    for fig in sorted(figures, key=lambda f: -f[1]):
+        if held + fig[1] <= total / 2 or not theirs:
+            theirs.append(fig)
+            held += fig[1]
+    return [f for f in figures if f not in theirs], theirs
+
+
+def _fork_drawing(figures, folder: Path) -> int | None:
+    """Fork a child that draws ``figures`` into ``folder`` and exits (0: all written);
+    its pid, or None when the fork failed. The child touches no lock another thread of
+    this process may hold at the fork: it draws with matplotlib's Agg (no other thread
+    draws), writes its own files, sends its output (a warning) to /dev/null instead of
+    the shared sys.stdout/sys.stderr (whose locks a progress bar's thread may hold), and
+    leaves by os._exit (no atexit handler, no finally block of the parent's stack)."""
+    import os
+    try:
+        pid = os.fork()
+    except OSError:
+        return None
+    if pid:
+        return pid
+    code = 1
+    try:
+        import sys
+        sys.stdout = sys.stderr = open(os.devnull, "w")
+        for name, _, draw in figures:
+            save(draw(), folder / name)
+        code = 0
+    finally:
+        os._exit(code)
+
+
+def _child_done(pid: int, patience: float) -> bool:
+    """Wait up to ``patience`` seconds for the drawing child: True if it wrote its figures;
+    else (failed, or ended here after the wait) False."""
+    import os
+    import signal
+    import time
+    end = time.monotonic() + patience
+    while True:
+        try:
+            done, status = os.waitpid(pid, os.WNOHANG)
+        except ChildProcessError:
+            return False
+        if done:
+            return os.waitstatus_to_exitcode(status) == 0
+        if time.monotonic() > end:
+            os.kill(pid, signal.SIGKILL)
+            os.waitpid(pid, 0)
+            return False
+        time.sleep(0.005)

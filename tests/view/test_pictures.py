@@ -3,6 +3,7 @@
 Pareto axes with units, the graph picture's legend and motor marks."""
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -68,3 +69,82 @@ def test_graph_picture_marks_motor_links_and_explains_colours():
 def test_pareto_axis_units(text, unit):
     assert expression_unit(text) == unit
     assert axis_label(text) == (f"{text} [{unit}]" if unit else text)
+
+
+def _small_results():
+    mech = grmtool.load_mechanism(ROOT / "mechanisms" / "paper-3dof.yaml")
+    t = np.linspace(0, 1, 40)
+    th = np.outer(np.sin(t), [0.3, 0.2, -0.4])
+    return inverse_dynamics(mech, th, np.outer(np.cos(t), [0.3, 0.2, -0.4]),
+                            np.outer(-np.sin(t), [0.3, 0.2, -0.4]), t=t)
+
+
+def _pictures(folder):
+    return {p.name: p.read_bytes() for p in sorted(Path(folder).glob("*.png"))}
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the child is forked on Linux")
+def test_forked_child_draws_the_same_files_as_one_process(tmp_path):
+    from grmtool.view import plots
+    r = _small_results()
+    (tmp_path / "one").mkdir()
+    one = analysis_plots(r, tmp_path / "one", fork=False)
+    (tmp_path / "two").mkdir()
+    drawing = plots.AnalysisPlots(r, tmp_path / "two")
+    assert drawing.child is not None and drawing.theirs      # a child draws some of them
+    assert drawing.wait() == one
+    assert _pictures(tmp_path / "two") == _pictures(tmp_path / "one")
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the child is forked on Linux")
+@pytest.mark.parametrize("how", ["no fork", "child fails", "child hangs"])
+def test_parent_draws_what_the_child_did_not(tmp_path, monkeypatch, how):
+    import os
+    import time
+    from grmtool.view import plots
+    r = _small_results()
+    (tmp_path / "ref").mkdir()
+    analysis_plots(r, tmp_path / "ref", fork=False)
+    parent = os.getpid()
+    if how == "no fork":
+        def no_fork():
+            raise OSError("no more processes")
+        monkeypatch.setattr(os, "fork", no_fork)
+    else:
+        save = plots.save
+
+        def child_trouble(ax, path):
+            if os.getpid() != parent:
+                if how == "child fails":
+                    raise RuntimeError("the child fails")
+                time.sleep(60)
+            save(ax, path)
+        monkeypatch.setattr(plots, "save", child_trouble)
+        monkeypatch.setattr(plots, "CHILD_MIN_WAIT", 0.5)
+        monkeypatch.setattr(plots, "CHILD_PATIENCE", 0.0)
+    (tmp_path / "out").mkdir()
+    tic = time.monotonic()
+    written = analysis_plots(r, tmp_path / "out")
+    assert time.monotonic() - tic < 30
+    assert set(written) == set(_pictures(tmp_path / "ref"))
+    assert _pictures(tmp_path / "out") == _pictures(tmp_path / "ref")
+
+
+def test_panel_titles_clear_an_offset_text():
+    """A panel whose y axis shows a power of ten at its top leaves its title to
+    matplotlib, which lifts it over that text; the others sit at the top (no offset:
+    every panel's axis holds 0, its line y = 0)."""
+    from grmtool.view.plots import _title_y
+    t = np.linspace(0, 1, 50)
+    ax = plot_panels(t, [("tiny", [("torque [N m]", 1e-7 * np.sin(6 * t))]),
+                         ("plain", [("torque [N m]", 3 * np.sin(6 * t))]),
+                         ("huge", [("force [N]", 1e7 * np.sin(6 * t))])], "x")
+    tiny, plain, huge = ax.figure.axes
+    assert _title_y(tiny) is None and _title_y(huge) is None
+    assert _title_y(plain) == 1.0
+    ax.figure.canvas.draw()
+    for a in (tiny, huge):             # drawn above the power of ten
+        assert a._left_title.get_window_extent().y0 >= \
+            a.yaxis.offsetText.get_window_extent().y1 - 1
+    import matplotlib.pyplot as plt
+    plt.close(ax.figure)
