@@ -1,8 +1,9 @@
 """Where the time of `grmtool analyze --summary-only` goes, stage by stage, per 10⁶
 samples: the streaming loop of :func:`grmtool.analysis.analyze_file` (reading, the
 kernel into reused buffers, an :class:`grmtool.output.sink.AnalysisSink` with ``summary_only``)
-run in this process on one thread, each stage timed where it runs (process CPU time and
-wall time):
+run in this process on one thread, under the memory settings of a run
+(:func:`grmtool.analysis.pipeline.small_pages`, ``arrow_system_pool``), each stage timed
+where it runs (process CPU time and wall time):
 
 - ``read``: the next chunk of the trajectory file;
 - ``kernel``: the generated kernel (:func:`grmtool.analysis.engine.run_compiled_threads`);
@@ -73,6 +74,7 @@ def main() -> None:
     import grmtool.analysis.solve as solve
     import grmtool.dynamics.parallel as par
     from grmtool import load_mechanism
+    from grmtool.analysis.pipeline import arrow_system_pool, small_pages
     from grmtool.output.sink import SPECTRA_QUEUE, AnalysisSink, TableOptions, _Peaks
     from grmtool.output.spectra import SpectraCollector
     from grmtool.trajectory.stream import iter_trajectory
@@ -95,7 +97,7 @@ def main() -> None:
     tic = time.perf_counter()
     c0 = time.process_time()
     first = None
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp, small_pages(), arrow_system_pool():
         with AnalysisSink(Path(tmp) / "o", plots=False, tables=TableOptions(summary_only=True),
                           spectra=SpectraCollector(mech)) as sink:
             while True:
