@@ -37,9 +37,9 @@ def profile_chunk(mech: Mechanism, traj, engine: Engine = "auto",
     times = []
     for stop in (1, 2, 3):
         run_compiled(*head, engine=fixed, stop=stop)   # (a stopped generated kernel compiles once)
-        tic = time.perf_counter()
-        run_compiled(*args, engine=fixed, stop=stop)
-        times.append(time.perf_counter() - tic)
+        tic = time.thread_time()       # this thread's CPU: a busy machine's other
+        run_compiled(*args, engine=fixed, stop=stop)   # work does not count
+        times.append(time.thread_time() - tic)
     return {"kinematics": times[0], "step 1": max(times[1] - times[0], 0.0),
             "step 2": max(times[2] - times[1], 0.0)}
 
