@@ -25,7 +25,9 @@ def _as_samples(name: str, x, n: int) -> np.ndarray:
     if a.ndim != 2 or a.shape[1] != n:
         raise TrajectoryError(f"{name} must have shape (N, {n}) (one column per primary joint),"
                               f" got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    # the largest and the smallest value are finite when every value is (NaN propagates
+    # into both): two passes, no temporary array
+    if a.size and not (np.isfinite(a.max()) and np.isfinite(a.min())):
         raise TrajectoryError(f"{name} contains NaN or infinity")
     return a
 

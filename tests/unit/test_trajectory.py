@@ -351,3 +351,23 @@ def test_generator_errors(call, key):
 
 def test_load_columns_constant():
     assert LOAD_COLUMNS == ("load_fx", "load_fy", "load_fz", "load_mx", "load_my", "load_mz")
+
+
+def test_range_check_and_largest_magnitudes_match_their_direct_forms():
+    """The one-pass-per-column forms of the value checks (values.within_range,
+    values.largest_magnitudes) agree with the whole-array ones on every kind of cell."""
+    from grmtool.trajectory.values import MAX_VALUE, largest_magnitudes, within_range
+    rng = np.random.default_rng(7)
+    specials = [np.nan, np.inf, -np.inf, MAX_VALUE, -MAX_VALUE, 1.0000001 * MAX_VALUE,
+                -1.0000001 * MAX_VALUE, 0.0, -0.0]
+    for trial in range(200):
+        rows, cols = int(rng.integers(1, 40)), int(rng.integers(1, 8))
+        table = rng.normal(size=(rows, cols)) * 10.0 ** rng.integers(-3, 9)
+        for _ in range(int(rng.integers(0, 3))):
+            table[rng.integers(rows), rng.integers(cols)] = specials[rng.integers(len(specials))]
+        for t in (table, np.asfortranarray(table)):
+            direct = bool(np.isfinite(t).all() and not (np.abs(t) > MAX_VALUE).any())
+            assert within_range(t) == direct
+            if np.isfinite(t).all():
+                assert np.array_equal(largest_magnitudes(t), np.abs(t).max(axis=0))
+    assert within_range(np.empty((0, 3)))
