@@ -89,6 +89,7 @@ class AnalysisSink:
         self._hypot_next = -1
         self._friction = None           # friction: energy sums (see friction_summary)
         self.overlap = overlap          # False: every reduction inline (same numbers)
+        self._plots_import = None       # the thread importing matplotlib (plots)
 
     @property
     def holds_chunks(self) -> int:
@@ -177,6 +178,9 @@ class AnalysisSink:
 
     def add(self, r: Results) -> None:
         """Append one chunk (consecutive in time)."""
+        if self.plots and self._first is not None and self._plots_import is None:
+            from ..view.plots import preload_in_background   # a run of several chunks
+            self._plots_import = preload_in_background()
         if self._first is None:
             self._first = r
             self._t0 = float(r.t[0]) if r.samples else 0.0
@@ -319,6 +323,8 @@ class AnalysisSink:
                 out["friction"]["fixed_point"]["warning"]]
         if self.plots:
             from ..view.plots import AnalysisPlots
+            if self._plots_import is not None:
+                self._plots_import.join()     # no import under way at the fork
             thinned = self._thin.result()
             drawing = AnalysisPlots(thinned, self.folder)   # a child may draw some now
             out["plots"] = drawing.names

@@ -13,6 +13,25 @@ def _pyplot():
     return plt
 
 
+def preload_in_background():
+    """Import matplotlib (Agg) and load its default font in a daemon thread, started
+    while a long run streams (its compiled passes leave the interpreter free, and the
+    import, ~0.35 s, is then off the path from the last chunk to the files); returns the
+    thread, which must be joined before a fork (it holds import locks while it runs)."""
+    import threading
+
+    def load():
+        try:
+            _pyplot()
+            from matplotlib import font_manager
+            font_manager.get_font(font_manager.findfont(font_manager.FontProperties()))
+        except Exception:           # drawing will import it again and say what is wrong
+            pass
+    thread = threading.Thread(target=load, name="grmtool-plots-import", daemon=True)
+    thread.start()
+    return thread
+
+
 LINE_COLOURS = ["tab:red", "tab:blue", "tab:green", "tab:orange", "tab:purple", "tab:brown",
                 "tab:pink", "tab:olive", "tab:cyan", "tab:gray"]
 
