@@ -159,8 +159,8 @@ def apply_column_units(table: np.ndarray, names: list[str], units: dict[str, str
         if name == "t" or name in LOAD_COLUMNS:
             continue
         factor = ANGLE_UNITS[units.get(name, angle_unit)]
-        if factor != 1.0:
-            table[:, i] *= factor
+        if factor != 1.0:          # (a column replaced: the table may be read-only columns)
+            table[:, i] = table[:, i] * factor
 
 
 def load_arrays(table: np.ndarray, col: dict[str, int]) -> list[np.ndarray | None]:

@@ -70,19 +70,44 @@ def parquet_tables(path, file: str, valid, required, space, joint_names, actuato
     row = 0
     for batch in pf.iter_batches(batch_size=chunk_rows or max(1, pf.metadata.num_rows),
                                  columns=names):
-        # column-major: each column is copied in one contiguous run (and read so by _split)
-        table = np.empty((batch.num_rows, len(names)), order="F")
+        arrays = []
         for i, name in enumerate(names):
             column = batch.column(i)
             if column.null_count:
                 r = int(np.argmax(column.is_null().to_numpy(zero_copy_only=False)))
                 raise TrajectoryError(f"empty (null) cell (row {row + r + 1}); every cell"
                                       " needs a number", file=file, key=name)
-            table[:, i] = column.to_numpy(zero_copy_only=False).astype(np.float64, copy=False)
-        yield clean, row + 1, table
+            # float64 without nulls: a view of the decoded batch, not a copy
+            arrays.append(column.to_numpy(zero_copy_only=False).astype(np.float64, copy=False))
+        yield clean, row + 1, Columns(arrays)
         row += batch.num_rows
     if row == 0:
         raise TrajectoryError("the file has no rows", file=file)
+
+
+class Columns:
+    """A chunk's (rows, columns) table as its columns, 1-D float64 arrays (a Parquet
+    batch's decoded columns, read-only): indexed as ``table[rows, i]`` like an array (a
+    column replaced by ``table[:, i] = values``), ``np.asarray(table)`` the whole table
+    (only for an error's cell search). The table is read once, by :func:`_split`, into
+    the trajectory's arrays: no copy of the table in between."""
+
+    def __init__(self, arrays: list[np.ndarray]):
+        self.arrays = arrays
+        self.shape = (len(arrays[0]) if arrays else 0, len(arrays))
+
+    def __getitem__(self, key):
+        rows, i = key
+        return self.arrays[i][rows]
+
+    def __setitem__(self, key, values) -> None:
+        rows, i = key
+        if rows != slice(None):
+            raise IndexError("a column is replaced whole")
+        self.arrays[i] = np.asarray(values, dtype=np.float64)
+
+    def __array__(self, dtype=None, copy=None):
+        return np.column_stack(self.arrays).astype(dtype or np.float64, copy=False)
 
 
 def _split(table, names, coords, scale):

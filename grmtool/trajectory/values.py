@@ -48,7 +48,7 @@ def check_table(table, names, first_line, file, t_prev, parquet: bool) -> None:
     where = (lambda r: None) if parquet else (lambda r: first_line + r)
     row_word = (lambda r: f" (row {first_line + r})") if parquet else (lambda r: "")
     if not within_range(table):        # else: no cell to name, one pass per column
-        _check_cells(table, names, file, where, row_word)
+        _check_cells(np.asarray(table), names, file, where, row_word)
     t = table[:, names.index("t")]
     full = t if t_prev is None else np.concatenate([[t_prev], t])
     steps = np.diff(full) <= 0.0
