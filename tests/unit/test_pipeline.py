@@ -400,3 +400,34 @@ def test_kernel_input_hands_a_chunk_over_without_a_copy(tmp_path, mech):
     frozen.flags.writeable = False
     assert kernel_input(frozen) is frozen
     assert kernel_input(None) is None
+
+
+class _ThinSink:
+    holds_chunks = 0                 # reads each chunk only in add: the ring is reused
+
+    def __init__(self, points):
+        from grmtool.output.thinned import Thinned
+        self.thin = Thinned(points)
+
+    def add(self, r):
+        self.thin.add(r)
+
+
+@pytest.mark.parametrize("engine", ["numpy", "generated"])
+def test_thinned_copy_is_every_kth_sample_of_the_run(mech, engine):
+    """The plots' thinned copy (strided copies of each chunk, halved as it grows) holds
+    exactly every stride-th sample of the whole run, bit for bit, also when the chunks
+    live in reused output buffers (a copy, never a view of them)."""
+    if engine == "generated":
+        pytest.importorskip("numba")
+    from grmtool.analysis.results import take
+    tr = _cycle(rate_hz=20_000, repeat=3)
+    sink = _ThinSink(points=3_000)
+    drive(mech, array_chunks(tr, 41_000), [sink], engine=engine)
+    got = sink.thin.result()
+    assert sink.thin.stride > 2
+    whole = inverse_dynamics(mech, tr.theta, tr.theta_d, tr.theta_dd, t=tr.t, engine=engine)
+    _same(got, take(whole, np.arange(0, tr.t.size, sink.thin.stride)))
+    for name in ("motor_speed", "motor_power"):
+        assert np.array_equal(getattr(got, name).array,
+                              getattr(whole, name).array[::sink.thin.stride])
