@@ -284,10 +284,20 @@ class AnalysisPlots:
 
 def _split_figures(figures):
     """(this process's figures, the child's): the child gets the largest figures until it
-    holds about half of the panels (nothing when there is one figure, or no fork)."""
+    holds about half of the panels. Nothing for a child when there is one figure, no
+    fork (not Linux), or another thread runs that is neither a daemon (a progress bar's
+    refresh) nor one of grmtool's own (named "grmtool...": the kernels' threads, idle
+    once the chunks are done): a caller's worker might hold a lock the child needs,
+    e.g. matplotlib's."""
     import os
     import sys
+    import threading
     if len(figures) < 2 or not hasattr(os, "fork") or not sys.platform.startswith("linux"):
+        return figures, []
+    me = threading.current_thread()
+    if me is not threading.main_thread() or any(
+            t is not me and t.is_alive() and not t.daemon and not t.name.startswith("grmtool")
+            for t in threading.enumerate()):
         return figures, []
     total = sum(p for _, p, _ in figures)
     theirs, held = [], 0

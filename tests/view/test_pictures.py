@@ -148,3 +148,22 @@ def test_panel_titles_clear_an_offset_text():
             a.yaxis.offsetText.get_window_extent().y1 - 1
     import matplotlib.pyplot as plt
     plt.close(ax.figure)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the child is forked on Linux")
+def test_no_fork_while_another_worker_thread_runs(tmp_path):
+    """A caller's (non-daemon) thread might hold a lock the child needs: no child then,
+    this process draws every figure."""
+    import threading
+    from grmtool.view import plots
+    r = _small_results()
+    stop = threading.Event()
+    worker = threading.Thread(target=stop.wait)
+    worker.start()
+    try:
+        drawing = plots.AnalysisPlots(r, tmp_path)
+        assert drawing.child is None and drawing.theirs == []
+        assert set(drawing.wait()) == set(_pictures(tmp_path))
+    finally:
+        stop.set()
+        worker.join()
