@@ -62,11 +62,14 @@ class Rounds:
     """Where the fixed point's round is in a Writer's lines (``lines[start:end]``, the
     lines of one round of one sample) and the state it carries from round to round
     (the names it reads from the round before and leaves for the next; the convergence
-    test on ``chg_`` is :func:`.emit._blocked`'s)."""
+    test on ``chg_`` is :func:`.emit._blocked`'s). ``lines[pre:start]``: the lines that
+    read the tanh values (computed after the lines before ``pre``) and not the round's
+    state, once per sample before the rounds."""
 
     start: int
     end: int
     carried: list
+    pre: int | None = None
 
 
 class FrictionStage:
@@ -111,14 +114,34 @@ class FrictionStage:
             self._tanh[key] = self.w.let(f"np.tanh({key})", hint)
         return self._tanh[key]
 
+    def factors(self) -> None:
+        """Per lossy pair, the factor ``(1+sigma)/(2 D+) + (1-sigma)/(2 D-)`` of its couple
+        for each value sigma = sign(t) tanh(omega/omega_s) takes (t > 0: the tanh, t < 0:
+        minus it, t = 0: 0), once per sample before the rounds (after the tanh), with
+        the reference's operations: 1 + (-x) is 1 - x in IEEE arithmetic, and (1 ± 0)
+        0.5 is 0.5, so the round's pick of one (:meth:`couples`) is the reference's
+        factor bit for bit, without the two divisions per pair and round."""
+        w, fm = self.w, self.fm
+        self.fac = {}
+        for u in self.lossy:
+            th, dp, dm = self.tanh_w[u], w.const(fm.fr_dplus[u]), w.const(fm.fr_dminus[u])
+            pos = add(_div(mul(0.5, add(1.0, th)), dp), _div(mul(0.5, sub(1.0, th)), dm))
+            neg = add(_div(mul(0.5, sub(1.0, th)), dp), _div(mul(0.5, add(1.0, th)), dm))
+            zero = add(_div(0.5, dp), _div(0.5, dm))
+            self.fac[u] = (w.let(pos, "fcp"), w.let(neg, "fcn"), w.let(zero, "fc0"))
+
     # ------------------------------------------------------------------ one round's terms
     def couples(self, t: dict[int, Sym]) -> dict[int, Sym]:
+        """Per lossy pair, its couple c from t (the factor picked as :meth:`factors`
+        says: t <= 0 and 0 <= t is t = 0)."""
         w, fm = self.w, self.fm
         out = {}
         for u in self.lossy:
             sg = w.let(f"(np.sign({src(t[u])}) * {self.tanh_w[u]})", "sg")
-            fac = add(_div(mul(0.5, add(1.0, sg)), w.const(fm.fr_dplus[u])),
-                      _div(mul(0.5, sub(1.0, sg)), w.const(fm.fr_dminus[u])))
+            pos, neg, zero = self.fac[u]
+            tu = src(t[u])
+            fac = (f"select(le({tu}, 0.0), select(le(0.0, {tu}), {src(zero)}, {src(neg)}),"
+                   f" {src(pos)})")
             c = mul(mul(mul(f"(-{sg})", w.const(fm.fr_radius[u])), t[u]), w.const(fm.fr_loss[u]))
             out[u] = w.let(mul(c, w.let(fac, "fac")), "cf")
         return out
@@ -198,6 +221,8 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
     bs = {j: _assign(w, f"bs_{j}", 0.0) for j in st.fr_joints}
     _assign(w, "chg_", 0.0)
     _assign(w, "it_", 0.0)
+    pre = len(w.lines)                   # once per sample, after the tanh
+    st.factors()
     start = len(w.lines)                 # the round: one pass over a block's samples
     # the reactions the bearing friction takes: step 2 of the previous round (its x and
     # friction moments), in the first round the frictionless one (no friction moment:
@@ -230,7 +255,7 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
         _assign(w, xs[k], xn[k])
     carried = ([xs[k] for k in unknowns] + [tu[u] for u in range(m)] + [cs[u] for u in st.lossy]
                + [bs[j] for j in st.fr_joints] + ["chg_", "it_"])
-    w.rounds = Rounds(start, len(w.lines), carried)
+    w.rounds = Rounds(start, len(w.lines), carried, pre)
     # the final step 2 (the same operations as the last round's, all outputs)
     ext = st.moments(cs, bs)
     s_fin, out = step2(w, fm, s0, xs, ext, rows)

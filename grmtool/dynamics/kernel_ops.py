@@ -10,7 +10,9 @@ dozen values (:func:`.emit._blocked`).
 """
 from __future__ import annotations
 
+from llvmlite import ir
 from numba import types
+from numba.core import cgutils
 from numba.extending import intrinsic
 
 
@@ -47,4 +49,31 @@ def is_zero(typingctx, a):
     return types.int64(a), codegen
 
 
-__all__ = ["is_zero", "le", "select"]
+@intrinsic
+def prefetch_w(typingctx, arr, i, j):
+    """A hint: the cache line of ``arr[i, j]`` (a 2-d array) is about to be written
+    (LLVM's ``prefetch``, no effect on the values; an address beyond the array is no
+    fault)."""
+    if not (isinstance(arr, types.Array) and arr.ndim == 2 and isinstance(i, types.Integer)
+            and isinstance(j, types.Integer)):
+        return None
+
+    def codegen(context, builder, sig, args):
+        aryty = sig.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ii = context.cast(builder, args[1], sig.args[1], types.intp)
+        jj = context.cast(builder, args[2], sig.args[2], types.intp)
+        ptr = cgutils.get_item_pointer2(context, builder, data=ary.data,
+                                        shape=cgutils.unpack_tuple(builder, ary.shape),
+                                        strides=cgutils.unpack_tuple(builder, ary.strides),
+                                        layout=aryty.layout, inds=[ii, jj], wraparound=False,
+                                        boundscheck=False)
+        i8p, i32 = ir.IntType(8).as_pointer(), ir.IntType(32)
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]), "llvm.prefetch.p0")
+        builder.call(fn, [builder.bitcast(ptr, i8p), i32(1), i32(3), i32(1)])
+        return context.get_dummy_value()
+    return types.void(arr, i, j), codegen
+
+
+__all__ = ["is_zero", "le", "prefetch_w", "select"]

@@ -50,7 +50,7 @@ from .cache_entries import (DEFAULT_MAX_MB, _entry_lock, _file_record, _remove, 
 from .stderr_filter import _StderrFilter
 
 # bump when the generator (emit.py and its stages) changes what it emits
-GENERATOR_VERSION = "6"
+GENERATOR_VERSION = "7"
 LOADED_MAX = 64                 # kernels kept loaded in one process (least recently used go)
 
 # (option, value for grmtool's compiles, LLVM's default)
