@@ -179,6 +179,7 @@ def _renamed(lines: list[str], env: dict[str, str], taken: set[str]) -> list[str
 
 
 _STORE = re.compile(r"^O\[(\d+), s\] = ")
+_INPUT = re.compile(r"(?<![\w.])(?:th|thd|thdd|lf|lm)\[s, \d+\]")
 _TANH = re.compile(r"^([A-Za-z_]\w*) = np\.tanh\((.*)\)$")
 
 def _blocked(w: Writer, stores: list[str]) -> str:
@@ -240,7 +241,7 @@ def _blocked(w: Writer, stores: list[str]) -> str:
     row = {n: i for i, n in enumerate(names)}
     done = len(names)
     B = BLOCK
-    taken = {"i", "s", "n", "b0", "W", "Ob", "ulo", "uhi", "ub", "over", "act_", "dn_", "nd_", "itr_",
+    taken = {"i", "s", "n", "b0", "W", "Ob", "Ib", "ulo", "uhi", "ub", "over", "act_", "dn_", "nd_", "itr_",
              "k", "x_", "ax_", "big_", "y_", "kf_", "hi_", "lo_", "r_", "z_", "c_", "q_", "e_", "m_",
              "th_"}
 
@@ -251,9 +252,20 @@ def _blocked(w: Writer, stores: list[str]) -> str:
            "    ulo, uhi, ub = numba.uint64(lo), numba.uint64(hi), numba.uint64(" + str(B) + ")",
            "    for b0 in range(ulo, uhi, ub):",
            f"{p4}n = min(ub, uhi - b0)",
-           *_prefetch_lines(_runs(out_rows), B, p4),
-           f"{p4}for i in range(n):",
-           f"{p8}s = b0 + i" if len(pass1) <= VECTOR_PASS1_LINES else f"{p8}s = numba.int64(b0 + i)"]
+           *_prefetch_lines(_runs(out_rows), B, p4)]
+    vector1 = len(pass1) <= VECTOR_PASS1_LINES
+    if vector1:
+        # the block's inputs first copied to Ib (unit stride): LLVM's vectorised pass 1
+        # runs only where the stride of its loads is 1 (a run-time check it versions the
+        # loop on), th[s, j] has stride n, and all but 1-dof mechanisms ran scalar
+        inputs = sorted({m_.group(0) for ln in pass1 for m_ in _INPUT.finditer(ln)})
+        ib = {x: k for k, x in enumerate(inputs)}
+        pass1 = [_INPUT.sub(lambda m_: f"Ib[{ib[m_.group(0)]}, i]", ln) for ln in pass1]
+        out.insert(0, f"    Ib = np.empty(({max(len(inputs), 1)}, {B}))")
+        out += [f"{p4}for i in range(n):", f"{p8}s = b0 + i"]
+        out += [f"{p8}Ib[{k}, i] = {x}" for x, k in ib.items()]
+    out += [f"{p4}for i in range(n):",
+            f"{p8}s = b0 + i" if vector1 else f"{p8}s = numba.int64(b0 + i)"]
     env: dict[str, str] = {}
     out += [p8 + ln for ln in _renamed(pass1, env, taken)]
     out += [f"{p8}{at(n)} = {env[n]}" for n in names if n not in dp] + [f"{p8}{at('_done')} = 0.0"]
