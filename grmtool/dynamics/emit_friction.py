@@ -50,6 +50,29 @@ def _div(a: Sym, b: Sym) -> Sym:
     return f"({src(a)} / {src(b)})"
 
 
+def _exact_div(w: Writer, x: Sym, d: Sym) -> Sym:
+    """``x / d`` for a model constant ``d``, bit for bit, without a division in the
+    round (a vector division or square root takes the divider ~16 cycles per 8 lanes;
+    the bearing terms' were ~10 % of a friction kernel's time): with y = RN(1/d) (Python's
+    1/d, or the kernel's once before the sample loop), q0 = RN(x y) is within 2 ulps of
+    x/d, one correction q1 = RN(q0 + RN(x - d q0) y) (fused) within half an ulp and a
+    tiny bit, and from a q within one ulp, q + (x - d q) y rounded once is RN(x/d) with
+    x - d q exact (Markstein's theorem; e.g. Muller et al., Handbook of Floating-Point
+    Arithmetic, section 4.7). Where x is not finite (x - d q0 is NaN), q0: x/d there
+    (inf or NaN). Subnormal quotients are not covered (not met: a bearing's moment
+    divided by its diameter)."""
+    if isinstance(d, float) and d == 0.0:
+        return _div(x, d)
+    y = 1.0 / d if isinstance(d, float) else w.reciprocal(d)
+    x = w.let(x, "dv")
+    q0 = w.let(mul(x, y), "q0")
+    r0 = w.let(f"fma((-{src(q0)}), {src(d)}, {src(x)})", "r0")
+    q1 = w.let(f"fma({r0}, {src(y)}, {src(q0)})", "q1")
+    r1 = w.let(f"fma((-{q1}), {src(d)}, {src(x)})", "r1")
+    q2 = w.let(f"fma({r1}, {src(y)}, {q1})", "q2")
+    return w.let(f"select(({r0} - {r0}), {src(q0)}, {q2})", "qd")
+
+
 def _hypot(w: Writer, a: Sym, b: Sym) -> str:
     """sqrt(a^2 + b^2): the machine's square root (the C library's hypot, a call per
     use, measured ~4x slower here; the two differ by an ulp, the reference uses hypot)."""
@@ -155,7 +178,8 @@ class FrictionStage:
             size: Sym = w.const(fm.fr_drag[j])
             if j in self.mu_joints:
                 fx, fy, fz, mx, my = floc[j]
-                P = add(add(_hypot(w, fx, fy), f"abs({src(fz)})"), _div(mul(2.0, _hypot(w, mx, my)), d))
+                P = add(add(_hypot(w, fx, fy), f"abs({src(fz)})"),
+                        _exact_div(w, mul(2.0, _hypot(w, mx, my)), d))
                 size = add(_div(mul(mul(w.const(fm.fr_mu[j]), w.let(P, "P")), d), 2.0), size)
             out[j] = w.let(mul(f"(-{src(size)})", self.reg[j]), "bj")
         return out

@@ -50,6 +50,21 @@ def is_zero(typingctx, a):
 
 
 @intrinsic
+def fma(typingctx, a, b, c):
+    """``a * b + c`` rounded once (LLVM's ``fma``; a vector instruction where the loop is
+    vectorised)."""
+    if not (a == types.float64 and b == types.float64 and c == types.float64):
+        return None
+
+    def codegen(context, builder, sig, args):
+        f64 = ir.DoubleType()
+        fn = cgutils.get_or_insert_function(builder.module, ir.FunctionType(f64, [f64] * 3),
+                                            "llvm.fma.f64")
+        return builder.call(fn, list(args))
+    return types.float64(a, b, c), codegen
+
+
+@intrinsic
 def prefetch_w(typingctx, arr, i, j):
     """A hint: the cache line of ``arr[i, j]`` (a 2-d array) is about to be written
     (LLVM's ``prefetch``, no effect on the values; an address beyond the array is no
@@ -76,4 +91,4 @@ def prefetch_w(typingctx, arr, i, j):
     return types.void(arr, i, j), codegen
 
 
-__all__ = ["is_zero", "le", "prefetch_w", "select"]
+__all__ = ["fma", "is_zero", "le", "prefetch_w", "select"]

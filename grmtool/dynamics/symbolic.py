@@ -49,6 +49,7 @@ class Writer:
         self.count = 0
         self.values: list[float] = []      # argument mode: C, in the order of the names
         self.pad = ""                      # indentation of the lines (inside a loop)
+        self.reciprocals: dict[str, str] = {}   # argument mode: 1/k_i, once before the loop
 
     def let(self, e: Sym, hint: str = "v") -> Sym:
         """A name for expression ``e`` (constants and names are returned as they are)."""
@@ -74,10 +75,19 @@ class Writer:
         """The model constants of array ``a``, flattened (row-major)."""
         return [self.const(x) for x in np.asarray(a, dtype=float).ravel()]
 
+    def reciprocal(self, name: str) -> str:
+        """The name of ``1.0 / name`` for a constant's name (argument mode), computed
+        once before the sample loop."""
+        if name not in self.reciprocals:
+            self.reciprocals[name] = f"rc{name}"
+        return self.reciprocals[name]
+
     def preamble(self) -> list[str]:
         """The lines before the sample loop: each constant read into a local variable
-        once (so that the loop holds no load LLVM must prove free of aliasing)."""
-        return [f"k_{i} = C[{i}]" for i in range(len(self.values))]
+        once (so that the loop holds no load LLVM must prove free of aliasing), and the
+        reciprocals asked for (:meth:`reciprocal`)."""
+        return ([f"k_{i} = C[{i}]" for i in range(len(self.values))]
+                + [f"{r} = 1.0 / {k}" for k, r in self.reciprocals.items()])
 
     def constants(self) -> np.ndarray:
         """The argument C of the kernel (argument mode; empty in literal mode)."""
