@@ -4,7 +4,8 @@ machine). Usage: python benchmarks/friction.py [samples]  (default 20000).
 
 Then the same for the generated kernel (``--kernel``, default on: the full two-step
 outputs of ``grmtool.dynamics.kernels.run``, one thread, compiled first, the best of
-seven runs of each, frictionless and lossy interleaved), with typical friction
+seven runs of each, frictionless and lossy interleaved, in CPU time: the process's, so
+that another process on a shared machine counts less), with typical friction
 (``with_friction``) and on the shipped lossy Bendix wrist, at 10x the samples."""
 from __future__ import annotations
 
@@ -24,12 +25,12 @@ ROOT = Path(__file__).resolve().parents[1]
 MECHS = ["spur-1dof", "paper-3dof", "bendix-wrist", "ur5-bevel-wrist"]
 
 
-def best(fn, repeat=3) -> float:
+def best(fn, repeat=3, clock=time.perf_counter) -> float:
     times = []
     for _ in range(repeat):
-        tic = time.perf_counter()
+        tic = clock()
         fn()
-        times.append(time.perf_counter() - tic)
+        times.append(clock() - tic)
     return min(times)
 
 
@@ -74,8 +75,10 @@ def kernel_rows(N: int) -> None:
             outs[id(m)] = kernels.run(m, "literal", *th)
         t0 = t1 = np.inf                     # interleaved: a shared machine's load
         for _ in range(7):                   # changes by the second, hits both alike
-            t0 = min(t0, best(lambda: kernels.run(plain, "literal", *th, out=outs[id(plain)]), 1))
-            t1 = min(t1, best(lambda: kernels.run(lossy, "literal", *th, out=outs[id(lossy)]), 1))
+            t0 = min(t0, best(lambda: kernels.run(plain, "literal", *th, out=outs[id(plain)]), 1,
+                              time.process_time))
+            t1 = min(t1, best(lambda: kernels.run(lossy, "literal", *th, out=outs[id(lossy)]), 1,
+                              time.process_time))
         rounds = float(outs[id(lossy)]["fr_iterations"].mean())
         print(f"| {name} | {N / t0:,.0f} | {N / t1:,.0f} | {t0 / t1:.2f} | {rounds:.2f} |")
 
