@@ -52,10 +52,12 @@ from .symbolic import Sym, Writer, s as src
 ARGS = "th, thd, thdd, lf, lm, C, O, lo, hi"
 LOOP = "range(lo, hi)"       # (unsigned indices measured no faster)
 BLOCK = 32                   # samples per block of a kernel with the friction fixed point
-# a friction kernel's lines before the round longer than this stay a scalar loop: measured
-# as fast as vectorised on bendix-wrist and reducer-arm-sized (its gathers of the inputs),
-# and LLVM then takes ~1 s (bendix) to ~5 s (reducer arm) less to compile it; shorter
-# ones vectorise (spur-1dof 1.5x, paper-3dof 1.15x faster)
+# a friction kernel's lines before the round longer than this stay a scalar loop (LLVM
+# then takes ~5 s less to compile the reducer arm's); shorter ones read the block's
+# inputs from a unit-stride copy and run vectorised (bendix-wrist-friction 864 -> 730 ns
+# a sample). The earlier measurement "as fast as vectorised" on bendix-wrist and
+# reducer-arm-sized was of the scalar copy of the loop LLVM runs where a load's stride
+# is not 1 (th[s, j]: stride n)
 VECTOR_PASS1_LINES = 600
 # tanh(x) rounds to exactly +-1 in double precision for |x| > 19.07; the C library
 # (glibc) returns +-1 for |x| >= 22 without computing (numpy's tanh, the reference's,
@@ -202,8 +204,13 @@ def _blocked(w: Writer, stores: list[str]) -> str:
 
     The sample indices are unsigned (numba then writes no wrap-around of a negative
     index, which kept LLVM from vectorising these loops; pass 1 longer than
-    :data:`VECTOR_PASS1_LINES` takes a signed one and stays scalar), and every pass is
-    written in single assignment (:func:`_renamed`).
+    :data:`VECTOR_PASS1_LINES` takes a signed one and stays scalar; a shorter one reads
+    the block's inputs from the unit-stride copy ``Ib``), and every pass is written in
+    single assignment (:func:`_renamed`). At a block's start the next block's output
+    columns are prefetched (:func:`_prefetch_lines`); the tanh is computed only where it
+    is not exactly ±1 (:data:`TANH_ONE`); the lines between ``Rounds.pre`` and the round
+    (the couple factors of :meth:`.emit_friction.FrictionStage.factors`) run once per
+    sample after the tanh.
     """
     r = w.rounds
     # pass 3 writes the block's outputs to Ob (rows of BLOCK samples), a plain copy loop
@@ -242,8 +249,8 @@ def _blocked(w: Writer, stores: list[str]) -> str:
     done = len(names)
     B = BLOCK
     taken = {"i", "s", "n", "b0", "W", "Ob", "Ib", "ulo", "uhi", "ub", "over", "act_", "dn_", "nd_",
-             "itr_", "k", "x_", "ax_", "big_", "y_", "kf_", "hi_", "lo_", "r_", "z_", "c_", "q_", "e_", "m_",
-             "th_"}
+             "itr_", "k", "x_", "ax_", "big_", "y_", "kf_", "hi_", "lo_", "r_", "z_", "c_", "q_",
+             "e_", "m_", "th_"}
 
     def at(n):
         return f"W[{row[n] if n != '_done' else done}, i]"

@@ -20,6 +20,10 @@ round's friction terms (from the previous round's loads, as in the reference) wi
 writes each sample's rounds and last change, and the caller warns when a change is above
 :data:`.friction.TOLERANCE` (not converged, e.g. a self-locking joint).
 
+Bit for bit the reference's operations, with two exact rewrites: the couple's factor
+per sign of ``t`` before the rounds (:meth:`FrictionStage.factors`), a bearing's division
+by its diameter by a fused correction of the reciprocal's product (:func:`_exact_div`).
+
 Constants: only those of :class:`.fastmodel.FastModel` (``fr_*``), through
 :meth:`.symbolic.Writer.const`; a lossless pair (1 - eta = 0), a joint without bearing
 friction, an actuator without rotor friction write no code (their pattern is 0).
