@@ -7,6 +7,10 @@ branch-free form of. Imported by a kernel's module only (it imports numba).
 use, and numba's compile passes (its SSA reconstruction, the liveness of every
 variable) cost per block times per variable; a friction kernel's round selects a few
 dozen values (:func:`.emit._blocked`).
+
+``fma(a, b, c)``: ``a * b + c`` rounded once (the exact division by a constant of
+:func:`.emit_friction._exact_div`); ``prefetch_w(O, i, j)``: a hint that ``O[i, j]``'s
+cache line is about to be written (no effect on any value).
 """
 from __future__ import annotations
 
