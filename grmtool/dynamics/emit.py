@@ -250,7 +250,7 @@ def _blocked(w: Writer, stores: list[str]) -> str:
     B = BLOCK
     taken = {"i", "s", "n", "b0", "W", "Ob", "Ib", "ulo", "uhi", "ub", "over", "act_", "dn_", "nd_",
              "itr_", "k", "x_", "ax_", "big_", "y_", "kf_", "hi_", "lo_", "r_", "z_", "c_", "q_",
-             "e_", "m_", "th_"}
+             "e_", "m_", "th_", "Tq", "sat_", "j_"}
 
     def at(n):
         return f"W[{row[n] if n != '_done' else done}, i]"
@@ -278,12 +278,20 @@ def _blocked(w: Writer, stores: list[str]) -> str:
     out += [f"{p8}{at(n)} = {env[n]}" for n in names if n not in dp] + [f"{p8}{at('_done')} = 0.0"]
     out += [f"{p4}for i in range(n, ub):", f"{p8}{at('_done')} = 1.0"]
     if tanh:
+        # where the C library's tanh is exactly +-1 (|x| >= TANH_ONE), its sign; the
+        # others' columns listed (branch-free: a branch per value, taken at random,
+        # measured ~12 % of bendix-wrist-friction's time) and their tanh called after
         out += [f"{p4}for k in range({row[tanh[0]]}, {row[tanh[0]] + len(tanh)}):",
+                f"{p8}m_ = 0",
                 f"{p8}for i in range(ub):",
-                f"{p12}x_ = W[k, i]"]
-        # where the C library's tanh is exactly +-1 (|x| >= TANH_ONE), its sign: no call
-        out += [f"{p12}if abs(x_) >= {TANH_ONE!r}:", f"{p12}    W[k, i] = np.sign(x_)",
-                f"{p12}else:", f"{p12}    W[k, i] = np.tanh(x_)"]
+                f"{p12}x_ = W[k, i]",
+                f"{p12}sat_ = le({TANH_ONE!r}, abs(x_))",
+                f"{p12}W[k, i] = select(sat_, np.sign(x_), x_)",
+                f"{p12}Tq[m_] = i",
+                f"{p12}m_ += is_zero(sat_)",
+                f"{p8}for j_ in range(m_):",
+                f"{p12}W[k, Tq[j_]] = np.tanh(W[k, Tq[j_]])"]
+        out.insert(0, f"    Tq = np.empty({B}, dtype=np.uint64)")
     if pre:                              # the lines after the tanh, once per sample
         out.append(f"{p4}for i in range(ub):")
         env = {}
