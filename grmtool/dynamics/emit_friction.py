@@ -20,6 +20,10 @@ round's friction terms (from the previous round's loads, as in the reference) wi
 writes each sample's rounds and last change, and the caller warns when a change is above
 :data:`.friction.TOLERANCE` (not converged, e.g. a self-locking joint).
 
+Bit for bit the reference's operations, with two exact rewrites: the couple's factor
+per sign of ``t`` before the rounds (:meth:`FrictionStage.factors`), a bearing's division
+by its diameter by a fused correction of the reciprocal's product (:func:`_exact_div`).
+
 Constants: only those of :class:`.fastmodel.FastModel` (``fr_*``), through
 :meth:`.symbolic.Writer.const`; a lossless pair (1 - eta = 0), a joint without bearing
 friction, an actuator without rotor friction write no code (their pattern is 0).
@@ -50,6 +54,29 @@ def _div(a: Sym, b: Sym) -> Sym:
     return f"({src(a)} / {src(b)})"
 
 
+def _exact_div(w: Writer, x: Sym, d: Sym) -> Sym:
+    """``x / d`` for a model constant ``d``, bit for bit, without a division in the
+    round (a vector division or square root takes the divider ~16 cycles per 8 lanes;
+    the bearing terms' were ~10 % of a friction kernel's time): with y = RN(1/d) (Python's
+    1/d, or the kernel's once before the sample loop), q0 = RN(x y) is within 2 ulps of
+    x/d, one correction q1 = RN(q0 + RN(x - d q0) y) (fused) within half an ulp and a
+    tiny bit, and from a q within one ulp, q + (x - d q) y rounded once is RN(x/d) with
+    x - d q exact (Markstein's theorem; e.g. Muller et al., Handbook of Floating-Point
+    Arithmetic, section 4.7). Where x is not finite (x - d q0 is NaN), q0: x/d there
+    (inf or NaN). Subnormal quotients are not covered (not met: a bearing's moment
+    divided by its diameter)."""
+    if isinstance(d, float) and d == 0.0:
+        return _div(x, d)
+    y = 1.0 / d if isinstance(d, float) else w.reciprocal(d)
+    x = w.let(x, "dv")
+    q0 = w.let(mul(x, y), "q0")
+    r0 = w.let(f"fma((-{src(q0)}), {src(d)}, {src(x)})", "r0")
+    q1 = w.let(f"fma({r0}, {src(y)}, {src(q0)})", "q1")
+    r1 = w.let(f"fma((-{q1}), {src(d)}, {src(x)})", "r1")
+    q2 = w.let(f"fma({r1}, {src(y)}, {q1})", "q2")
+    return w.let(f"select(({r0} - {r0}), {src(q0)}, {q2})", "qd")
+
+
 def _hypot(w: Writer, a: Sym, b: Sym) -> str:
     """sqrt(a^2 + b^2): the machine's square root (the C library's hypot, a call per
     use, measured ~4x slower here; the two differ by an ulp, the reference uses hypot)."""
@@ -62,11 +89,14 @@ class Rounds:
     """Where the fixed point's round is in a Writer's lines (``lines[start:end]``, the
     lines of one round of one sample) and the state it carries from round to round
     (the names it reads from the round before and leaves for the next; the convergence
-    test on ``chg_`` is :func:`.emit._blocked`'s)."""
+    test on ``chg_`` is :func:`.emit._blocked`'s). ``lines[pre:start]``: the lines that
+    read the tanh values (computed after the lines before ``pre``) and not the round's
+    state, once per sample before the rounds."""
 
     start: int
     end: int
     carried: list
+    pre: int | None = None
 
 
 class FrictionStage:
@@ -111,14 +141,34 @@ class FrictionStage:
             self._tanh[key] = self.w.let(f"np.tanh({key})", hint)
         return self._tanh[key]
 
+    def factors(self) -> None:
+        """Per lossy pair, the factor ``(1+sigma)/(2 D+) + (1-sigma)/(2 D-)`` of its couple
+        for each value sigma = sign(t) tanh(omega/omega_s) takes (t > 0: the tanh, t < 0:
+        minus it, t = 0: 0), once per sample before the rounds (after the tanh), with
+        the reference's operations: 1 + (-x) is 1 - x in IEEE arithmetic, and (1 ± 0)
+        0.5 is 0.5, so the round's pick of one (:meth:`couples`) is the reference's
+        factor bit for bit, without the two divisions per pair and round."""
+        w, fm = self.w, self.fm
+        self.fac = {}
+        for u in self.lossy:
+            th, dp, dm = self.tanh_w[u], w.const(fm.fr_dplus[u]), w.const(fm.fr_dminus[u])
+            pos = add(_div(mul(0.5, add(1.0, th)), dp), _div(mul(0.5, sub(1.0, th)), dm))
+            neg = add(_div(mul(0.5, sub(1.0, th)), dp), _div(mul(0.5, add(1.0, th)), dm))
+            zero = add(_div(0.5, dp), _div(0.5, dm))
+            self.fac[u] = (w.let(pos, "fcp"), w.let(neg, "fcn"), w.let(zero, "fc0"))
+
     # ------------------------------------------------------------------ one round's terms
     def couples(self, t: dict[int, Sym]) -> dict[int, Sym]:
+        """Per lossy pair, its couple c from t (the factor picked as :meth:`factors`
+        says: t <= 0 and 0 <= t is t = 0)."""
         w, fm = self.w, self.fm
         out = {}
         for u in self.lossy:
             sg = w.let(f"(np.sign({src(t[u])}) * {self.tanh_w[u]})", "sg")
-            fac = add(_div(mul(0.5, add(1.0, sg)), w.const(fm.fr_dplus[u])),
-                      _div(mul(0.5, sub(1.0, sg)), w.const(fm.fr_dminus[u])))
+            pos, neg, zero = self.fac[u]
+            tu = src(t[u])
+            fac = (f"select(le({tu}, 0.0), select(le(0.0, {tu}), {src(zero)}, {src(neg)}),"
+                   f" {src(pos)})")
             c = mul(mul(mul(f"(-{sg})", w.const(fm.fr_radius[u])), t[u]), w.const(fm.fr_loss[u]))
             out[u] = w.let(mul(c, w.let(fac, "fac")), "cf")
         return out
@@ -132,7 +182,8 @@ class FrictionStage:
             size: Sym = w.const(fm.fr_drag[j])
             if j in self.mu_joints:
                 fx, fy, fz, mx, my = floc[j]
-                P = add(add(_hypot(w, fx, fy), f"abs({src(fz)})"), _div(mul(2.0, _hypot(w, mx, my)), d))
+                P = add(add(_hypot(w, fx, fy), f"abs({src(fz)})"),
+                        _exact_div(w, mul(2.0, _hypot(w, mx, my)), d))
                 size = add(_div(mul(mul(w.const(fm.fr_mu[j]), w.let(P, "P")), d), 2.0), size)
             out[j] = w.let(mul(f"(-{src(size)})", self.reg[j]), "bj")
         return out
@@ -198,6 +249,8 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
     bs = {j: _assign(w, f"bs_{j}", 0.0) for j in st.fr_joints}
     _assign(w, "chg_", 0.0)
     _assign(w, "it_", 0.0)
+    pre = len(w.lines)                   # once per sample, after the tanh
+    st.factors()
     start = len(w.lines)                 # the round: one pass over a block's samples
     # the reactions the bearing friction takes: step 2 of the previous round (its x and
     # friction moments), in the first round the frictionless one (no friction moment:
@@ -230,7 +283,7 @@ def fixed_point(w: Writer, fm, s0: Links, rhs0: list[Sym], x0: dict[int, Sym], r
         _assign(w, xs[k], xn[k])
     carried = ([xs[k] for k in unknowns] + [tu[u] for u in range(m)] + [cs[u] for u in st.lossy]
                + [bs[j] for j in st.fr_joints] + ["chg_", "it_"])
-    w.rounds = Rounds(start, len(w.lines), carried)
+    w.rounds = Rounds(start, len(w.lines), carried, pre)
     # the final step 2 (the same operations as the last round's, all outputs)
     ext = st.moments(cs, bs)
     s_fin, out = step2(w, fm, s0, xs, ext, rows)
