@@ -9,6 +9,7 @@ import time
 from ..model.mechanism import Mechanism
 from .results import Results
 from .engine import Engine, Method, check_engine
+from ..model.fingerprint import file_fingerprint_or_none
 from .pipeline import CHUNK_SAMPLES, array_chunks, collect, drive, file_chunks
 
 
@@ -21,6 +22,22 @@ def analyze(mech: Mechanism, traj, *, method: Method = "two-step",
                      expected_samples=N,
                      progress=None if progress is None else (lambda done: progress(done, N)))
     return res
+
+
+def _in_background(fn, *args):
+    """A Future of ``fn(*args)`` run in a daemon thread (named "grmtool-…", so that the
+    plots may still fork; a run that fails does not wait for it at exit)."""
+    import threading
+    from concurrent.futures import Future
+    future = Future()
+
+    def run():
+        try:
+            future.set_result(fn(*args))
+        except BaseException as exc:        # handed to whoever asks for the result
+            future.set_exception(exc)
+    threading.Thread(target=run, name="grmtool-hash", daemon=True).start()
+    return future
 
 
 def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = None,
@@ -48,6 +65,12 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
     chunks = file_chunks(mech, trajectory_path, fmt=fmt, angle_unit=angle_unit, space=space,
                          chunk_rows=chunk_rows)
     collector = SpectraCollector(mech) if spectra else None
+    # the trajectory file's hash for report --results (summary.json "fingerprint"),
+    # taken in a thread beside the run's start (the kernel's cache load, the first
+    # chunks) instead of after its end: ~0.4 s for the 10⁷ samples of a 0.4 GB file
+    digest = None
+    if mech.fingerprint is not None and "fingerprint" not in (extra_summary or {}):
+        digest = _in_background(file_fingerprint_or_none, trajectory_path)
     with AnalysisSink(out, fmt=out_format, plots=plots, force=force, tables=tables,
                       spectra=collector, stage=stage) as sink:
         run = drive(mech, chunks, [sink], method=method, engine=engine,
@@ -57,7 +80,7 @@ def analyze_file(mech: Mechanism, trajectory_path, out, *, fmt: str | None = Non
         extra["warnings"] = list(mech.warnings) + list(run.warnings)
         if mech.fingerprint is not None and "fingerprint" not in extra:  # report --results checks it
             from ..model.fingerprint import analysis_fingerprint
-            extra["fingerprint"] = analysis_fingerprint(mech.fingerprint, trajectory_path)
+            extra["fingerprint"] = analysis_fingerprint(mech.fingerprint, trajectory_path, digest)
         if verify:
             other = "simultaneous" if method == "two-step" else "two-step"
             extra["verify"] = {"other_method": other, "disagreement": run.disagreement}

@@ -130,6 +130,18 @@ class Collector:
         return concatenate(self.parts)
 
 
+def kernel_threads(sinks: Sequence) -> int | None:
+    """The compiled kernel's threads in a run: every core but those the sinks keep busy
+    in threads of their own (``background_threads``: an AnalysisSink's reduction thread),
+    at least one; None (every core) when no sink has one. On two cores the kernel then
+    runs on one while the reductions of the chunk before run on the other: with both
+    cores for the kernel the driver waited for the reductions instead (a 10⁷-sample
+    ``--summary-only`` run took 12.4–13 s against 10.4–10.9 s). The numbers are the
+    same for any thread count."""
+    busy = sum(getattr(s, "background_threads", 0) for s in sinks)
+    return max(1, threads() - busy) if busy else None
+
+
 def buffer_ring(sinks: Sequence) -> BufferRing | None:
     """Reused output buffers when every sink holds a bounded number of chunks after its
     ``add`` returned (the chunk just added included): one more buffer than the most any
@@ -194,6 +206,7 @@ def _drive(mech, chunks, sinks, *, method, engine, expected_samples, progress, w
     run = Run(disagreement={} if verify else None)
     prof = run.profile
     ring = buffer_ring(sinks)
+    n_kernel = kernel_threads(sinks)
     it = iter(chunks)
     if overlap and threads() > 1:
         it = prefetch(it)
@@ -224,7 +237,7 @@ def _drive(mech, chunks, sinks, *, method, engine, expected_samples, progress, w
         r = inverse_dynamics(mech, *args[:3], t=traj.t,
                              load_force=args[3], load_moment=args[4], method=method,
                              rates_derived=traj.rates_derived, engine=engine,
-                             run_samples=run_samples, buffers=ring)
+                             run_samples=run_samples, buffers=ring, kernel_threads=n_kernel)
         elapsed = time.perf_counter() - tic
         if profile:
             add_chunk_profile(prof, mech, traj, r, elapsed, method, chosen)

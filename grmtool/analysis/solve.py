@@ -35,7 +35,8 @@ def _as_samples(name: str, x, n: int) -> np.ndarray:
 def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
                      load_force=None, load_moment=None, method: Method = "two-step",
                      rates_derived: bool = False, engine: Engine = "auto",
-                     run_samples: int | None = None, buffers=None) -> Results:
+                     run_samples: int | None = None, buffers=None,
+                     kernel_threads: int | None = None) -> Results:
     """Motor torques, mesh forces and joint reactions over N samples.
 
     theta, theta_d, theta_dd: (N, n) primary joint variables (rad, rad/s, rad/s²), chain
@@ -50,6 +51,8 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
     "numpy"). Unknown or invalid choices raise a ValueError listing the valid ones.
     buffers: a :class:`grmtool.dynamics.parallel.BufferRing` whose output arrays the generated
     kernel may reuse (streaming: the Results then live only until the ring comes round).
+    kernel_threads: the threads of a compiled kernel (default: :func:`grmtool.dynamics.parallel.threads`);
+    the numbers are the same for any count.
     """
     check_engine(method, engine)
     n = mech.n_primary
@@ -67,7 +70,8 @@ def inverse_dynamics(mech: Mechanism, theta, theta_d, theta_dd, *, t=None,
                          load_moment is not None, engine, method)
     if chosen != "numpy":
         r = _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                               rates_derived, "auto" if engine == "auto" else chosen, buffers)
+                               rates_derived, "auto" if engine == "auto" else chosen, buffers,
+                               kernel_threads)
         if r is not None:
             return r
     timings = {}
@@ -137,10 +141,11 @@ def build_results(mech: Mechanism, t, method: str, motor_torque, motor_speed, mo
 
 
 def _two_step_compiled(mech, t, theta, theta_d, theta_dd, load_force, load_moment,
-                       rates_derived, engine: Engine, buffers=None) -> Results | None:
+                       rates_derived, engine: Engine, buffers=None,
+                       kernel_threads: int | None = None) -> Results | None:
     tic = time.perf_counter()
     o = run_compiled_threads(mech, theta, theta_d, theta_dd, load_force, load_moment, engine,
-                             buffers=buffers)
+                             buffers=buffers, n_threads=kernel_threads)
     elapsed = time.perf_counter() - tic
     if o is None:
         return None

@@ -106,18 +106,28 @@ class BufferRing:
         return b
 
 
-def prefetch(iterator):
-    """Yield the items of ``iterator``, reading the next one in a background thread while
-    the caller works on the current one (reading a chunk of a trajectory file overlaps
-    the analysis of the one before); an error of the iterator is raised in order."""
+#: chunks read ahead of the one being analysed: two, so that the reader, which shares
+#: the cores with the kernel's threads and the reductions, can catch up after a stall
+#: (with one, the driver of a 10⁷-sample run waited ~3.8 s in all for its next chunk)
+PREFETCH_DEPTH = 2
+
+
+def prefetch(iterator, depth: int = PREFETCH_DEPTH):
+    """Yield the items of ``iterator``, reading the next ``depth`` ones in a background
+    thread while the caller works on the current one (reading the chunks of a trajectory
+    file overlaps the analysis of the ones before); the items come in order, and an
+    error of the iterator is raised in order (after the items before it)."""
     it = iter(iterator)
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="grmtool-read") as ex:
-        fut = ex.submit(next, it, _END)
+        # one worker: the next() calls run one after the other, in the order submitted
+        futures = [ex.submit(next, it, _END) for _ in range(max(1, depth))]
         while True:
-            item = fut.result()
+            item = futures.pop(0).result()
             if item is _END:
+                for f in futures:
+                    f.cancel()
                 return
-            fut = ex.submit(next, it, _END)
+            futures.append(ex.submit(next, it, _END))
             yield item
 
 

@@ -79,14 +79,25 @@ def file_fingerprint(path: Path) -> str:
     return "sha256:" + h.hexdigest()
 
 
-def analysis_fingerprint(mechanism: str, trajectory: Path) -> dict:
-    """The ``fingerprint`` entry of summary.json for an analysis of ``trajectory`` with the
-    mechanism whose :func:`mechanism_fingerprint` is ``mechanism`` (``Mechanism.fingerprint``)."""
-    from .. import __version__
+def file_fingerprint_or_none(path: Path) -> str | None:
+    """:func:`file_fingerprint`, or None when the file cannot be read (the trajectory
+    reader says what is wrong)."""
     try:
-        content = file_fingerprint(trajectory)
-    except OSError:                 # the trajectory reader says what is wrong, next
-        content = None
+        return file_fingerprint(path)
+    except OSError:
+        return None
+
+
+def analysis_fingerprint(mechanism: str, trajectory: Path, content=None) -> dict:
+    """The ``fingerprint`` entry of summary.json for an analysis of ``trajectory`` with the
+    mechanism whose :func:`mechanism_fingerprint` is ``mechanism`` (``Mechanism.fingerprint``).
+    ``content``: the trajectory file's fingerprint if already taken (a future of
+    :func:`file_fingerprint_or_none`, or its value)."""
+    from .. import __version__
+    if content is None:
+        content = file_fingerprint_or_none(trajectory)
+    elif hasattr(content, "result"):
+        content = content.result()
     return {"mechanism": mechanism,
             "trajectory": content,
             "trajectory_file": str(Path(trajectory).resolve()),

@@ -98,6 +98,12 @@ class AnalysisSink:
         (0 when every reduction runs inline)."""
         return self._queue() if self._deferring() else 0
 
+    @property
+    def background_threads(self) -> int:
+        """Threads of its own this sink keeps busy while a run streams (the reduction
+        thread: 1 when the reductions are deferred; the pipeline leaves it a core)."""
+        return 1 if self._deferring() else 0
+
     def _deferring(self) -> bool:
         """Whether the reductions run in the background thread: with threads to spare and
         something worth it (spectra, or the peaks of a summary table not written)."""

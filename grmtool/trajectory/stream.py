@@ -54,7 +54,11 @@ def parquet_tables(path, file: str, valid, required, space, joint_names, actuato
         raise TrajectoryError("reading Parquet needs pyarrow: pip install 'grmtool[parquet]'",
                               file=file, key="--format") from None
     try:
-        pf = pq.ParquetFile(path)
+        # pre_buffer=False: pyarrow's default reads each row group's column chunks ahead
+        # into one buffer per batch, whose memory (huge pages) is zeroed by the kernel on
+        # every fault: reading 10⁷ samples cost 4.6 s of system time that way, 0.25 s
+        # without (docs/performance.md); the values read are the same
+        pf = pq.ParquetFile(path, pre_buffer=False)
     except (OSError, ValueError) as exc:
         raise TrajectoryError(f"cannot read the file as Parquet ({exc})", file=file) from None
     names = list(pf.schema_arrow.names)

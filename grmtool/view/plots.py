@@ -283,8 +283,7 @@ class AnalysisPlots:
 
 
 def _split_figures(figures):
-    """(this process's figures, the child's): the child gets the largest figures until it
-    holds about half of the panels. Nothing for a child when there is one figure, no
+    """(this process's figures, the child's): about half of the drawing time each. Nothing for a child when there is one figure, no
     fork (not Linux), or another thread runs that is neither a daemon (a progress bar's
     refresh) nor one of grmtool's own (named "grmtool...": the kernels' threads, idle
     once the chunks are done): a caller's worker might hold a lock the child needs,
@@ -299,13 +298,24 @@ def _split_figures(figures):
             t is not me and t.is_alive() and not t.daemon and not t.name.startswith("grmtool")
             for t in threading.enumerate()):
         return figures, []
-    total = sum(p for _, p, _ in figures)
-    theirs, held = [], 0
-    for fig in sorted(figures, key=lambda f: -f[1]):
-        if held + fig[1] <= total / 2 or not theirs:
+    # the longest first, each to the side with less to draw so far (a figure costs about
+    # FIGURE_COST panels' time besides its panels; this process also writes the HTML page,
+    # about HTML_COST panels): measured at 10⁷ samples of paper-3dof, 0.2 s for 3 panels,
+    # 1.0 s for 21
+    cost = {id(f): FIGURE_COST + f[1] for f in figures}
+    mine_cost, theirs_cost, theirs = HTML_COST, 0.0, []
+    for fig in sorted(figures, key=lambda f: -cost[id(f)]):
+        if theirs_cost <= mine_cost:
             theirs.append(fig)
-            held += fig[1]
+            theirs_cost += cost[id(fig)]
+        else:
+            mine_cost += cost[id(fig)]
     return [f for f in figures if f not in theirs], theirs
+
+
+#: a figure's own drawing time, and the HTML page's, in panels' time (see _split_figures)
+FIGURE_COST = 2.0
+HTML_COST = 4.0
 
 
 def _fork_drawing(figures, folder: Path) -> int | None:

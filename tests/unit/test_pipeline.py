@@ -431,3 +431,69 @@ def test_thinned_copy_is_every_kth_sample_of_the_run(mech, engine):
     for name in ("motor_speed", "motor_power"):
         assert np.array_equal(getattr(got, name).array,
                               getattr(whole, name).array[::sink.thin.stride])
+
+
+def test_prefetch_reads_ahead_in_order_and_raises_in_order():
+    """prefetch yields every item in order while reading up to PREFETCH_DEPTH ahead (the
+    reader is at most that far ahead of the caller), and an error of the iterator comes
+    after the items before it."""
+    import threading
+    from grmtool.dynamics.parallel import PREFETCH_DEPTH, prefetch
+    assert PREFETCH_DEPTH >= 2
+    produced = []
+    lock = threading.Lock()
+
+    def source(n, fail_at=None):
+        for k in range(n):
+            if k == fail_at:
+                raise ValueError(f"bad item {k}")
+            with lock:
+                produced.append(k)
+            yield k
+    got = []
+    for item in prefetch(source(7)):
+        with lock:
+            ahead = len(produced) - len(got) - 1
+        assert 0 <= ahead <= PREFETCH_DEPTH
+        got.append(item)
+    assert got == list(range(7))
+    produced.clear()
+    got = []
+    with pytest.raises(ValueError, match="bad item 4"):
+        for item in prefetch(source(7, fail_at=4)):
+            got.append(item)
+    assert got == [0, 1, 2, 3]
+
+
+def test_kernel_threads_leave_a_core_to_the_reductions():
+    """The kernel runs on every core but those the sinks keep busy in threads of their own
+    (the AnalysisSink's reduction thread), at least one; every core (None) otherwise."""
+    from grmtool.analysis.pipeline import kernel_threads
+    from grmtool.dynamics.parallel import set_threads
+
+    class Busy:
+        background_threads = 1
+
+    class Idle:
+        pass
+    try:
+        for n in (1, 2, 4):
+            set_threads(n)
+            assert kernel_threads([Idle()]) is None
+            assert kernel_threads([Busy()]) == max(1, n - 1)
+            assert kernel_threads([Busy(), Idle()]) == max(1, n - 1)
+    finally:
+        set_threads(None)
+
+
+def test_analysis_sink_says_when_its_reductions_take_a_thread(tmp_path):
+    from grmtool.dynamics.parallel import set_threads
+    from grmtool.output.sink import AnalysisSink, TableOptions
+    try:
+        set_threads(2)
+        assert AnalysisSink(tmp_path / "a", tables=TableOptions(summary_only=True)).background_threads == 1
+        assert AnalysisSink(tmp_path / "b").background_threads == 0     # every table written
+        set_threads(1)
+        assert AnalysisSink(tmp_path / "c", tables=TableOptions(summary_only=True)).background_threads == 0
+    finally:
+        set_threads(None)
