@@ -38,8 +38,11 @@ __all__ = ["AnalysisSink", "TableOptions", "TABLES", "SUMMARY_GROUPS", "SPECTRA_
 
 SUMMARY_GROUPS = {"actuators": "actuators", "gears": "gears", "bearings": "bearings"}
 #: chunks the reduction thread may hold besides the one being added (with spectra) (bounded memory; the
-#: pipeline's buffer ring is sized from it: AnalysisSink.holds_chunks)
-SPECTRA_QUEUE = 2
+#: pipeline's buffer ring is sized from it: AnalysisSink.holds_chunks). 4 rather than 2:
+#: the kernel and the reductions each take about a core, and a deeper queue lets one run
+#: ahead while the other is slowed (10⁷ samples of paper-3dof, --summary-only: 9.2-9.6 s
+#: against 9.6-9.9 s, peak memory 1.3 against 1.1 GB)
+SPECTRA_QUEUE = 4
 
 
 class AnalysisSink:
@@ -259,8 +262,8 @@ class AnalysisSink:
         self._peaks.setdefault("reducers", Peaks()).add(r.t, names, block)
 
     def _queue(self) -> int:
-        """Chunks the reduction thread may hold after :meth:`add` returned: 2 with the
-        spectra (they vary most), 1 for the peaks alone."""
+        """Chunks the reduction thread may hold after :meth:`add` returned: SPECTRA_QUEUE
+        with the spectra (they vary most), 1 for the peaks alone."""
         return SPECTRA_QUEUE if self.spectra is not None else 1
 
     def _reduce_add(self, r: Results, later: list, bearing_cols) -> None:

@@ -16,6 +16,7 @@ from grmtool import load_mechanism
 from grmtool.analysis import analyze, analyze_file, inverse_dynamics
 from grmtool.analysis.pipeline import Collector, array_chunks, buffer_ring, drive, file_chunks
 from grmtool.errors import TrajectoryError
+from grmtool.output.sink import SPECTRA_QUEUE
 from grmtool.analysis.results import output_arrays
 from grmtool.trajectory import read_trajectory_csv, write_trajectory_csv
 from grmtool.trajectory.cycle import Dwell, Move, duty_cycle
@@ -298,7 +299,7 @@ def test_overlapped_reductions_write_the_same_files(tmp_path, mech, spectra):
                 with AnalysisSink(out, fmt="csv", plots=False, overlap=overlap,
                                   tables=TableOptions(summary_only=True),
                                   spectra=SpectraCollector(mech) if spectra else None) as sink:
-                    assert sink.holds_chunks == ((2 if spectra else 1)
+                    assert sink.holds_chunks == ((SPECTRA_QUEUE if spectra else 1)
                                                  if overlap and threads > 1 else 0)
                     drive(mech, file_chunks(mech, path, chunk_rows=60_000), [sink],
                           engine="generated", expected_samples=tr.t.size, warm=True,
