@@ -148,7 +148,7 @@ def save(ax, path: Path) -> None:
     fig = ax.figure
     if not getattr(fig, "grmtool_laid_out", False):
         fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=SAVE_DPI)
     _pyplot().close(fig)
 
 
@@ -162,6 +162,43 @@ def _title_y(ax) -> float | None:
         return None
     formatter.set_locs(ax.yaxis.get_majorticklocs())
     return None if formatter.get_offset() else 1.0
+
+
+#: columns of an M4 reduction per pixel column of a panel (see m4_points)
+M4_COLUMNS_PER_PIXEL = 2
+SAVE_DPI = 110
+
+
+def _pixel_columns(fig, ax) -> int:
+    """The panel's width in pixels at SAVE_DPI, times M4_COLUMNS_PER_PIXEL."""
+    width_px = ax.get_position().width * fig.get_figwidth() * SAVE_DPI
+    return max(1, int(np.ceil(width_px * M4_COLUMNS_PER_PIXEL)))
+
+
+def m4_points(t: np.ndarray, y: np.ndarray, columns: int):
+    """The samples a line plot of ``y`` over ``t`` needs at ``columns`` columns across its
+    width: in each column (an equal span of t) the first, the last, the smallest and the
+    largest sample, in their order (M4, Jugel et al., "M4: a visualization-oriented time
+    series data aggregation", VLDB 2014: the line drawn through them covers the same pixels
+    as the line through every sample). A line of at most 4 points per column, or with a
+    value that is not finite, is returned whole. Drawing a long run's 20 000-40 000
+    points per panel cost matplotlib's rasteriser most of a figure's time, a dense
+    oscillating line being a long path."""
+    n = t.size
+    if n <= 4 * columns or not (np.isfinite(y).all() and np.isfinite(t).all()) or t[-1] <= t[0]:
+        return t, y
+    edges = np.linspace(t[0], t[-1], columns + 1)[:-1]
+    start = np.unique(np.searchsorted(t, edges, side="left"))
+    start = start[start < n]
+    start[0] = 0
+    ends = np.append(start[1:], n)
+    index = np.arange(n)
+    seg = np.repeat(np.arange(start.size), ends - start)
+    lo, hi = np.minimum.reduceat(y, start), np.maximum.reduceat(y, start)
+    first_lo = np.minimum.reduceat(np.where(y == lo[seg], index, n), start)
+    first_hi = np.minimum.reduceat(np.where(y == hi[seg], index, n), start)
+    keep = np.unique(np.concatenate([start, ends - 1, first_lo, first_hi]))
+    return t[keep], y[keep]
 
 
 def plot_panels(t: np.ndarray, rows: list[tuple[str, list[tuple[str, np.ndarray]]]],
@@ -184,7 +221,8 @@ def plot_panels(t: np.ndarray, rows: list[tuple[str, list[tuple[str, np.ndarray]
                 ax.axis("off")
                 continue
             label, y = cells[c]
-            ax.plot(t, y, lw=1, color=LINE_COLOURS[r % len(LINE_COLOURS)])
+            tk, yk = m4_points(t, y, _pixel_columns(fig, ax))
+            ax.plot(tk, yk, lw=1, color=LINE_COLOURS[r % len(LINE_COLOURS)])
             ax.axhline(0.0, color="black", lw=0.4)
             ax.set_ylabel(label, fontsize=8)
             ax.tick_params(labelsize=7)

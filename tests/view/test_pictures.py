@@ -167,3 +167,28 @@ def test_no_fork_while_another_worker_thread_runs(tmp_path):
     finally:
         stop.set()
         worker.join()
+
+
+def test_m4_points_keep_each_columns_first_last_smallest_and_largest():
+    """m4_points keeps, in every column of equal t span, the first, last, smallest and
+    largest sample, in order (so the drawn line covers the same pixels), and returns a
+    short or non-finite line whole."""
+    from grmtool.view.plots import m4_points
+    rng = np.random.default_rng(3)
+    t = np.sort(rng.uniform(0.0, 10.0, 20_000))
+    y = np.sin(40 * t) + rng.normal(0, 0.3, t.size)
+    tk, yk = m4_points(t, y, 100)
+    assert 100 < tk.size <= 400 and np.all(np.diff(tk) >= 0)
+    assert yk.max() == y.max() and yk.min() == y.min()
+    assert tk[0] == t[0] and tk[-1] == t[-1]
+    edges = np.linspace(t[0], t[-1], 101)[:-1]
+    col = np.searchsorted(edges, t, side="right") - 1
+    colk = np.searchsorted(edges, tk, side="right") - 1
+    for c in (0, 37, 99):
+        sel, selk = col == c, colk == c
+        assert yk[selk].max() == y[sel].max() and yk[selk].min() == y[sel].min()
+        assert tk[selk][0] == t[sel][0] and tk[selk][-1] == t[sel][-1]
+    short = np.arange(300.0)
+    assert m4_points(short, short, 100)[0] is short
+    y[5] = np.nan
+    assert m4_points(t, y, 100)[1] is y
