@@ -19,7 +19,8 @@ The laws (per sample, vectorised):
   power is -c omega_in >= 0.
 
 Friction depends on the loads, so the two steps are iterated (fixed point) until the
-step-1 unknowns change by less than ``TOLERANCE`` of their peak.
+step-1 unknowns change by less than ``TOLERANCE`` of their peak (the numpy reference goes
+on to ``REFERENCE_TOLERANCE``, see two_step.two_step_with_friction).
 """
 from __future__ import annotations
 
@@ -28,6 +29,10 @@ from dataclasses import dataclass
 import numpy as np
 
 TOLERANCE = 1e-12
+#: the numpy reference iterates on to this relative change (or until the change stops
+#: falling once within TOLERANCE): it checks the compiled kernels, which stop each sample
+#: at 1e-13 of that sample's own peak, to 1e-12 of each output's peak
+REFERENCE_TOLERANCE = 1e-14
 MAX_ITERATIONS = 60
 
 

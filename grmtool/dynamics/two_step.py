@@ -130,8 +130,8 @@ def two_step(mech: Mechanism, motion: LinkMotion, f_star: np.ndarray, n_star: np
 def two_step_with_friction(mech, motion, force0, moment0):
     """The fixed point of the two steps with friction. Returns (t, xi, f_local, n_local,
     mesh_local, FrictionLoads)."""
-    from .friction import (MAX_ITERATIONS, TOLERANCE, _relative_change, friction_moments,
-                           joint_friction, losses, mesh_couple, reducer_couple)
+    from .friction import (MAX_ITERATIONS, REFERENCE_TOLERANCE, TOLERANCE, _relative_change,
+                           friction_moments, joint_friction, losses, mesh_couple, reducer_couple)
     fm, gs = mech.friction, mech.gears
     m = gs.count
     N = force0.shape[0]
@@ -176,7 +176,7 @@ def two_step_with_friction(mech, motion, force0, moment0):
 
     x = solve_step1(mech, rhs0)
     f_loc, n_loc, mesh_local = reactions(x, moment0)
-    change, it = np.inf, 0
+    change, previous, it = np.inf, np.inf, 0
     for it in range(1, MAX_ITERATIONS + 1):
         t_used = x[:, :m]
         c = mesh_couple(fm, gs.radius_j, t_used, omega_jc)
@@ -193,9 +193,14 @@ def two_step_with_friction(mech, motion, force0, moment0):
         f_loc, n_loc, mesh_local = reactions(x_new, moment0 - ext)
         change = _relative_change(x, x_new, m)
         x = x_new
-        if change <= TOLERANCE:
+        # on to REFERENCE_TOLERANCE, or until the change stops falling once within
+        # TOLERANCE (round-off): the reference must be nearer the fixed point than the
+        # kernels it checks (a slowly contracting random mechanism stopped at 1e-12 was
+        # 6.2e-12 of its peak mesh couple from it, the kernels 1.3e-12 when it goes on)
+        if change <= REFERENCE_TOLERANCE or (change <= TOLERANCE and change >= previous):
             break
-    else:
+        previous = change
+    if not change <= TOLERANCE:
         warnings.warn(f"friction: the two-step fixed point did not converge in {MAX_ITERATIONS}"
                       f" iterations (last relative change {change:.3g}, tolerance {TOLERANCE:g})",
                       RuntimeWarning, stacklevel=2)

@@ -237,3 +237,20 @@ def test_each_mesh_passes_eta_of_its_input(path):
                                rtol=1e-9)
     kinds = set(mech.gears.kind)
     assert kinds <= {"external", "internal", "bevel"}
+
+
+
+@pytest.mark.parametrize("stem", ["bendix-wrist", "paper-3dof", "ur5-bevel-wrist"])
+def test_reference_iterates_past_the_warning_tolerance(stem):
+    """The numpy reference, the yardstick of the compiled kernels, goes on to a change of
+    REFERENCE_TOLERANCE, not only to the warning's TOLERANCE (stopped at 1e-12, a slowly
+    contracting random mechanism was 6.2e-12 of its peak mesh couple from the kernels)."""
+    import warnings
+    from grmtool.dynamics.friction import REFERENCE_TOLERANCE, TOLERANCE
+    assert REFERENCE_TOLERANCE <= TOLERANCE / 100
+    mech = shipped(ROOT / "mechanisms" / f"{stem}.yaml")
+    th, thd, thdd = motion(mech, N=200, seed=4)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")            # converged: no warning
+        r = inverse_dynamics(mech, th, thd, thdd, engine="numpy")
+    assert float(np.max(r.friction.change)) <= REFERENCE_TOLERANCE
