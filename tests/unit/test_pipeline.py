@@ -414,6 +414,7 @@ class _ThinSink:
         self.thin.add(r)
 
 
+@pytest.mark.slow                   # 13 s: long runs through both engines
 @pytest.mark.parametrize("engine", ["numpy", "generated"])
 def test_thinned_copy_is_every_kth_sample_of_the_run(mech, engine):
     """The plots' thinned copy (strided copies of each chunk, halved as it grows) holds

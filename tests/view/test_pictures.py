@@ -83,6 +83,7 @@ def _pictures(folder):
     return {p.name: p.read_bytes() for p in sorted(Path(folder).glob("*.png"))}
 
 
+@pytest.mark.slow                   # draws every figure, 2-4 s
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the child is forked on Linux")
 def test_forked_child_draws_the_same_files_as_one_process(tmp_path):
     from grmtool.view import plots
@@ -96,6 +97,7 @@ def test_forked_child_draws_the_same_files_as_one_process(tmp_path):
     assert _pictures(tmp_path / "two") == _pictures(tmp_path / "one")
 
 
+@pytest.mark.slow                   # draws every figure, 2-4 s each
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the child is forked on Linux")
 @pytest.mark.parametrize("how", ["no fork", "child fails", "child hangs"])
 def test_parent_draws_what_the_child_did_not(tmp_path, monkeypatch, how):
@@ -150,6 +152,7 @@ def test_panel_titles_clear_an_offset_text():
     plt.close(ax.figure)
 
 
+@pytest.mark.slow                   # draws every figure, 2-4 s
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the child is forked on Linux")
 def test_no_fork_while_another_worker_thread_runs(tmp_path):
     """A caller's (non-daemon) thread might hold a lock the child needs: no child then,
