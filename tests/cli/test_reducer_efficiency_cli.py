@@ -70,6 +70,7 @@ def test_reducers_csv_loss_columns(lossy):
     assert fr["lines"]["M_elbow"]["mean_efficiency"] == 1.0
 
 
+@pytest.mark.slow                   # an analysis and a report through the CLI, ~4 s
 def test_report_and_no_friction(lossy, tmp_path):
     mech, traj, out, plain = lossy
     ok("analyze", mech, traj, "--out", tmp_path / "off", "--no-plots", "--no-spectra",

@@ -74,6 +74,7 @@ def _division_kernel(mode: str, d: float):
     return njit(env["kern"]), w.constants()
 
 
+@pytest.mark.slow                   # compiles a kernel per mode
 @pytest.mark.parametrize("mode", ["literal", "argument"])
 def test_exact_division_by_a_constant_is_the_division(mode):
     """The friction round's division by a bearing diameter (a multiplication and fused

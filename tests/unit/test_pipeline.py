@@ -414,8 +414,7 @@ class _ThinSink:
         self.thin.add(r)
 
 
-@pytest.mark.slow                   # 13 s: long runs through both engines
-@pytest.mark.parametrize("engine", ["numpy", "generated"])
+@pytest.mark.parametrize("engine", ["numpy", pytest.param("generated", marks=pytest.mark.slow)])
 def test_thinned_copy_is_every_kth_sample_of_the_run(mech, engine):
     """The plots' thinned copy (strided copies of each chunk, halved as it grows) holds
     exactly every stride-th sample of the whole run, bit for bit, also when the chunks
@@ -423,9 +422,9 @@ def test_thinned_copy_is_every_kth_sample_of_the_run(mech, engine):
     if engine == "generated":
         pytest.importorskip("numba")
     from grmtool.analysis.results import take
-    tr = _cycle(rate_hz=20_000, repeat=3)
-    sink = _ThinSink(points=3_000)
-    drive(mech, array_chunks(tr, 41_000), [sink], engine=engine)
+    tr = _cycle(rate_hz=4_000, repeat=3)            # 22 801 samples, 6 chunks
+    sink = _ThinSink(points=600)
+    drive(mech, array_chunks(tr, 4_100), [sink], engine=engine)
     got = sink.thin.result()
     assert sink.thin.stride > 2
     whole = inverse_dynamics(mech, tr.theta, tr.theta_d, tr.theta_dd, t=tr.t, engine=engine)

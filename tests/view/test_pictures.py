@@ -79,15 +79,25 @@ def _small_results():
                             np.outer(-np.sin(t), [0.3, 0.2, -0.4]), t=t)
 
 
+def _tiny_results():
+    """A short analysis of the spur pair: five figures of a few panels (the fork tests
+    draw every figure several times)."""
+    mech = grmtool.load_mechanism(ROOT / "mechanisms" / "spur-1dof.yaml")
+    t = np.linspace(0, 1, 40)
+    a = 0.3 * np.ones(mech.n_primary)
+    return inverse_dynamics(mech, np.outer(np.sin(t), a), np.outer(np.cos(t), a),
+                            np.outer(-np.sin(t), a), t=t)
+
+
 def _pictures(folder):
     return {p.name: p.read_bytes() for p in sorted(Path(folder).glob("*.png"))}
 
 
-@pytest.mark.slow                   # draws every figure, 2-4 s
+@pytest.mark.slow                   # forks a drawing child
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the child is forked on Linux")
 def test_forked_child_draws_the_same_files_as_one_process(tmp_path):
     from grmtool.view import plots
-    r = _small_results()
+    r = _tiny_results()
     (tmp_path / "one").mkdir()
     one = analysis_plots(r, tmp_path / "one", fork=False)
     (tmp_path / "two").mkdir()
@@ -97,14 +107,14 @@ def test_forked_child_draws_the_same_files_as_one_process(tmp_path):
     assert _pictures(tmp_path / "two") == _pictures(tmp_path / "one")
 
 
-@pytest.mark.slow                   # draws every figure, 2-4 s each
+@pytest.mark.slow                   # forks a drawing child
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the child is forked on Linux")
 @pytest.mark.parametrize("how", ["no fork", "child fails", "child hangs"])
 def test_parent_draws_what_the_child_did_not(tmp_path, monkeypatch, how):
     import os
     import time
     from grmtool.view import plots
-    r = _small_results()
+    r = _tiny_results()
     (tmp_path / "ref").mkdir()
     analysis_plots(r, tmp_path / "ref", fork=False)
     parent = os.getpid()
@@ -152,14 +162,14 @@ def test_panel_titles_clear_an_offset_text():
     plt.close(ax.figure)
 
 
-@pytest.mark.slow                   # draws every figure, 2-4 s
+@pytest.mark.slow                   # forks a drawing child
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the child is forked on Linux")
 def test_no_fork_while_another_worker_thread_runs(tmp_path):
     """A caller's (non-daemon) thread might hold a lock the child needs: no child then,
     this process draws every figure."""
     import threading
     from grmtool.view import plots
-    r = _small_results()
+    r = _tiny_results()
     stop = threading.Event()
     worker = threading.Thread(target=stop.wait)
     worker.start()
