@@ -21,6 +21,10 @@ class CompileContext:
         self.file = file
         self.to_rad = np.pi / 180.0 if spec.angle_unit == "deg" else 1.0
 
+    def joint_into(self, link_name: str) -> str:
+        """The name of the joint whose child is the link ``link_name``."""
+        return next(name for name, js in self.spec.joints.items() if js.child == link_name)
+
     def fail(self, path: tuple, message: str) -> MechanismError:
         return MechanismError(message, file=self.file, key=key_path(path) or None,
                               line=self.lines.line_of(path))

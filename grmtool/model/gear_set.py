@@ -29,7 +29,7 @@ def gear_axis(ctx, path, parent, labels, joint_lines, carrier: int, link: int,
                        " are fixed, and both gears must turn relative to it")
     axis, coefs, off = relative_axis(parent, labels, joint_lines, carrier, link)
     if off is not None:
-        jname = next(name for name, js in ctx.spec.joints.items() if js.child == order[off + 1])
+        jname = ctx.joint_into(order[off + 1])
         raise ctx.fail(path, f"the axis of '{order[link]}' is not fixed in the carrier"
                        f" '{order[carrier]}': joint '{jname}' on the path between them"
                        " turns about another axis (coaxial condition); pick the link that"

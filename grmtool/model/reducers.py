@@ -94,7 +94,7 @@ def _axis(ctx, path, parent, labels, joint_lines, housing: int, link: int, order
     rotation relative to the housing (as a gear axis in its carrier)."""
     axis, coefs, off = relative_axis(parent, labels, joint_lines, housing, link)
     if off is not None:
-        jname = next(name for name, js in ctx.spec.joints.items() if js.child == order[off + 1])
+        jname = ctx.joint_into(order[off + 1])
         raise ctx.fail(path, f"the {what} '{order[link]}' does not turn relative to the"
                        f" housing '{order[housing]}' about one axis: joint '{jname}' on"
                        " the path between them turns about another axis; the housing must"
